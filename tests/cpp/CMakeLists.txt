@@ -12,10 +12,10 @@ foreach(area ${TYREFRIC_TEST_AREAS})
       # support/ for shared test helpers; cpp/src for private headers under test.
       target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/cpp/src)
       target_link_libraries(test_${area} PRIVATE tomlplusplus::tomlplusplus)
-      # Tests that read ../shared/reference or the bundled data find them through these.
+      # Tests that read the bundled data or the test data (tests/data) find them through these.
       target_compile_definitions(test_${area} PRIVATE
         TYREFRIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-        TYREFRIC_SHARED_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/reference")
+        TYREFRIC_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
       gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60)
     endif()
   endif()

@@ -1,4 +1,5 @@
-"""Shared fixtures: where the thesis' reference data lives (tests may read it; the product never does)."""
+"""Shared fixtures: where the test data lives (tests/data; the thesis' reference data under
+tests/data/reference, provenance in its README.md). Tests read it; the product never does."""
 
 from __future__ import annotations
 
@@ -7,11 +8,12 @@ import pathlib
 import pytest
 
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
-SHARED_REFERENCE = REPO_ROOT.parent / "shared" / "reference"
+TEST_DATA = REPO_ROOT / "tests" / "data"
+REFERENCE = TEST_DATA / "reference"
 
 
 @pytest.fixture(scope="session")
 def reference_dir() -> pathlib.Path:
-    if not SHARED_REFERENCE.is_dir():
-        pytest.fail(f"reference data not found at {SHARED_REFERENCE}")
-    return SHARED_REFERENCE
+    if not REFERENCE.is_dir():
+        pytest.fail(f"reference data not found at {REFERENCE}")
+    return REFERENCE

@@ -3,7 +3,7 @@
 Two kinds of record:
 
 - a table of load against length: ``fz_n`` with ``half_length_m`` or ``contact_length_mm``
-  (2a), as ``shared/reference/contact_length.csv``;
+  (2a), as ``tests/data/reference/contact_length.csv`` (the thesis' footprints);
 - raw longitudinal pressure profiles: ``fz_n``, ``x_mm`` and ``pressure`` (any unit), one
   profile per load. 2a is the distance between the two points where the profile crosses
   ``threshold_fraction`` of its peak (linear interpolation between samples) — the thesis'

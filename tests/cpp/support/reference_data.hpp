@@ -1,5 +1,6 @@
 #pragma once
-// Reads the small numeric CSV tables of ../shared/reference (comment lines start with '#').
+// Reads the small numeric CSV tables of tests/data/reference, the thesis' reference data
+// (provenance in tests/data/reference/README.md; comment lines start with '#').
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -27,7 +28,7 @@ inline std::vector<std::vector<double>> read_numeric_csv(const std::string& path
 }
 
 inline std::string reference_path(const std::string& name) {
-  return std::string(TYREFRIC_SHARED_REFERENCE_DIR) + "/" + name;
+  return std::string(TYREFRIC_TEST_DATA_DIR) + "/reference/" + name;
 }
 
 }  // namespace tyrefric::testing
