@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,8 @@ py::dict replay_logs(const estimator::EstimatorConfig& cfg, const std::vector<st
   }
   pipeline::CandumpReplay r(logs, *cfg.can);
   Collector out;
+  constexpr std::int64_t kNoFrame = std::numeric_limits<std::int64_t>::min();
+  std::int64_t first = kNoFrame;  // time stamp of the log's first frame [ns]: the results' time origin
   {
     py::gil_scoped_release release;
     can::Frame f;
@@ -115,6 +118,7 @@ py::dict replay_logs(const estimator::EstimatorConfig& cfg, const std::vector<st
         p.on_kernel_drops(bus, dropped, last);
         continue;
       }
+      if (!any) first = f.t_ns;
       if (!any || f.t_ns > last) last = f.t_ns;
       any = true;
       p.push(f, sink);
@@ -127,6 +131,11 @@ py::dict replay_logs(const estimator::EstimatorConfig& cfg, const std::vector<st
   stats["kernel_drops"] = r.stats().kernel_drops;
   stats["unknown_interface"] = r.stats().unknown_interface;
   stats["bad_line_examples"] = r.error_lines();
+  if (first == kNoFrame) {
+    stats["first_frame_ns"] = py::none();
+  } else {
+    stats["first_frame_ns"] = first;
+  }
   return d;
 }
 

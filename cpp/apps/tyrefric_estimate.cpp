@@ -49,7 +49,8 @@ void write_header(std::ostream& out) {
                           "half_contact_length", "trail", "adhesion_fraction", "transition_point", "mu_used",
                           "mu_potential_mz", "mu_potential_fy", "mu_potential_sample_std", "mu_potential",
                           "mu_potential_std", "time_since_update", "mu_available", "caster", "kingpin",
-                          "tie_rod_lever_arm", "zero_slip_trail_learned", "flags"}) {
+                          "tie_rod_lever_arm", "zero_slip_trail_learned", "mu_potential_lower", "slip_angle",
+                          "lateral_force_share", "flags"}) {
       out << "," << c << "_" << w;
     }
   }
@@ -72,7 +73,8 @@ void write_row(std::ostream& out, const FrictionState& st) {
                      w->half_contact_length, w->trail, w->adhesion_fraction, w->transition_point, w->mu_used,
                      w->mu_potential_mz, w->mu_potential_fy, w->mu_potential_sample_std, w->mu_potential,
                      w->mu_potential_std, w->time_since_update, w->mu_available, w->caster, w->kingpin,
-                     w->tie_rod_lever_arm, w->zero_slip_trail_learned}) {
+                     w->tie_rod_lever_arm, w->zero_slip_trail_learned, w->mu_potential_lower, w->slip_angle,
+                     w->lateral_force_share}) {
       out << ",";
       num(v);
     }

@@ -43,6 +43,35 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_accuracy(args: argparse.Namespace) -> int:
+    import tempfile
+
+    from tyrefric import accuracy
+    from tyrefric.progress import ProgressBar
+
+    markdown = pathlib.Path(args.output)
+    csv = pathlib.Path(args.csv) if args.csv else markdown.with_suffix(".csv")
+    for path in (markdown, csv):
+        if not path.parent.is_dir():
+            raise ValueError(f"--output/--csv {path}: folder {path.parent} does not exist")
+    tyres = [pathlib.Path(t) for t in args.tyres] if args.tyres else sorted(accuracy.default_tyre_dir().glob("*.tir"))
+    if not tyres:
+        raise ValueError("no truth tyres (.tir) given or found")
+    seeds = tuple(args.seeds) if args.seeds else accuracy.SEEDS
+    command = "tyrefric accuracy" + ("" if not args.argv_text else " " + args.argv_text)
+    with tempfile.TemporaryDirectory(prefix="tyrefric-accuracy-") as work:
+        with ProgressBar("accuracy") as bar:
+            card = accuracy.run(tyres, pathlib.Path(work), drives=args.drives, seeds=seeds, workers=args.workers,
+                                progress=bar)
+        paths = accuracy.write_outputs(card, markdown, csv, command)
+    print(accuracy.markdown_table(card.summary()))
+    print(f"{len(card.rows)} rows from {len(card.tyres)} truth tyres x {len(card.drives)} drives x {len(seeds)} seeds "
+          f"in {card.seconds:.0f} s; digest {accuracy.digest(card)}")
+    for path in paths:
+        print(f"wrote {path}")
+    return 0
+
+
 def _cmd_figures(args: argparse.Namespace) -> int:
     from tyrefric import plots
 
@@ -97,39 +126,11 @@ def _cmd_replay(args: argparse.Namespace) -> int:
           f"counter gaps {stats['counter_gaps']}, kernel drops {stats.get('kernel_drops', 0)}, "
           f"bad log lines {stats.get('bad_lines', 0)}, stale periods {stats['stale_periods']}")
     if args.plot:
-        _plot_replay(results, pathlib.Path(args.plot))
+        from tyrefric import plots
+
+        plots.replay_figure(results, pathlib.Path(args.plot), config=str(args.config))
         print(f"plot -> {args.plot}")
     return 0
-
-
-def _plot_replay(results, path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from tyrefric.estimator import Flag
-
-    t = results["t"].to_numpy() - (results["t"].iloc[0] if len(results) else 0.0)
-    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(9, 6))
-    for wheel, colour in (("fl", "tab:blue"), ("fr", "tab:orange")):
-        mu = results[f"mu_potential_{wheel}"].to_numpy()
-        std = results[f"mu_potential_std_{wheel}"].to_numpy()
-        axes[0].plot(t, mu, color=colour, label=f"mu potential {wheel.upper()}")
-        axes[0].fill_between(t, mu - std, mu + std, color=colour, alpha=0.2)
-        axes[0].plot(t, results[f"mu_used_{wheel}"], color=colour, linestyle=":", label=f"mu used {wheel.upper()}")
-    axes[0].set_ylabel("friction coefficient [-]")
-    axes[0].legend(loc="best")
-    stale = (results["vehicle_flags"].to_numpy().astype(int) & int(Flag.stale_input)) != 0
-    accepted = (results["flags_fl"].to_numpy().astype(int) & int(Flag.measurement_accepted)) != 0
-    axes[1].step(t, stale.astype(int), where="post", label="stale input")
-    axes[1].step(t, accepted.astype(int) * 0.5, where="post", label="FL measurement accepted (0.5)")
-    axes[1].set_ylabel("flag")
-    axes[1].set_xlabel("time since start of log [s]")
-    axes[1].legend(loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -181,6 +182,17 @@ def build_parser() -> argparse.ArgumentParser:
                           help="|estimate - truth| that counts as following a surface change (default 0.15)")
     evaluate.set_defaults(func=_cmd_evaluate)
 
+    acc = sub.add_parser("accuracy", help="the accuracy scorecard: truth tyres x drives x seeds x configurations",
+                         description="Simulate every truth tyre (and its worn variant) on every drive with several "
+                         "noise seeds, run each configuration, and write a Markdown report, its CSV and figures.")
+    acc.add_argument("-o", "--output", default="docs/accuracy.md", help="Markdown report (default docs/accuracy.md)")
+    acc.add_argument("--csv", help="CSV of every metric row (default: the report's name with .csv)")
+    acc.add_argument("--tyres", nargs="+", metavar="FILE.tir", help="truth tyres (default: tests/data/tyres/*.tir)")
+    acc.add_argument("--drives", nargs="+", choices=sorted(SCENARIOS), help="subset of the drives (default: all)")
+    acc.add_argument("--seeds", nargs="+", type=int, help="noise seeds (default 1 2 3)")
+    acc.add_argument("--workers", type=int, help="processes (default: one per core)")
+    acc.set_defaults(func=_cmd_accuracy, argv_text="")
+
     figures = sub.add_parser("figures", help="figures of the thesis")
     figures.add_argument("which", choices=("brush",), help="brush: Figs. 68-74 from the brush model")
     figures.add_argument("-o", "--output", default="tyrefric-figures", help="output folder")
@@ -207,7 +219,12 @@ def _errors_as_messages(args: argparse.Namespace) -> int:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    import shlex
+
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
+    if args.command == "accuracy":
+        args.argv_text = shlex.join(argv[1:])
     if args.command == "calibrate":
         return _errors_as_messages(args)
     try:

@@ -1,9 +1,13 @@
 """Estimator results against simulation truth: error statistics, coverage, detection delay.
 
-``results`` is the estimator's per-sample DataFrame (``Estimator.run``), ``truth`` the
-simulator's truth DataFrame; both carry ``t`` [s]. The truth is interpolated onto the
-result times (the surface μ is held, it is a step). Statistics are over the *valid
-stretches*: the samples where the estimator reports its fused μ_potential as valid.
+``results`` is the estimator's per-sample DataFrame (``Estimator.run`` or ``tyrefric.replay``),
+``truth`` the simulator's truth DataFrame; both carry ``t`` [s] on one time axis (``replay``
+writes time since the log's first frame, which the simulator puts at the drive's t = 0).
+The truth is interpolated onto the result times (the surface μ is held, it is a step).
+
+Validity has one definition everywhere (:func:`valid_mask`): a sample's fused
+μ_potential is valid exactly when the estimator's own ``estimate_invalid`` bit is clear
+in ``flags_<wheel>``. Nothing else (age of the last update, σ) is second-guessed here.
 """
 
 from __future__ import annotations
@@ -33,16 +37,49 @@ def has_column(df: pd.DataFrame, name: str, wheel: str) -> bool:
         return False
 
 
-def valid_mask(results: pd.DataFrame, wheel: str, max_age_s: float = 0.25) -> np.ndarray:
-    """Samples whose fused μ_potential the estimator reports as valid.
+def valid_mask(results: pd.DataFrame, wheel: str) -> np.ndarray:
+    """Samples whose fused μ_potential the estimator itself reports as valid: the
+    ``estimate_invalid`` bit of ``flags_<wheel>`` is clear (``tyrefric.estimator.is_valid``)."""
+    from tyrefric.estimator import is_valid
 
-    Uses the estimator's own validity column when present; otherwise a fused value
-    updated within ``max_age_s`` counts as valid."""
-    for name in ("mu_potential_valid", "valid"):
-        if has_column(results, name, wheel):
-            return column(results, name, wheel) > 0.5
-    age = column(results, "time_since_update", wheel)
-    return np.isfinite(age) & (age <= max_age_s)
+    name = f"flags_{wheel}"
+    if name not in results.columns:
+        raise ValueError(f"results have no column '{name}' (the estimator's flag word, which says whether "
+                         f"the estimate is valid); columns: {', '.join(map(str, results.columns[:12]))} ...")
+    flags = results[name].to_numpy()
+    if flags.size and not np.all(np.isfinite(flags.astype(float))):
+        raise ValueError(f"results column '{name}' has missing or non-finite values")
+    return np.asarray(is_valid(flags.astype(np.int64)), dtype=bool)
+
+
+def check_time_bases(results: pd.DataFrame, truth: pd.DataFrame, *, min_overlap: float = 0.9) -> None:
+    """Raise ValueError unless both frames have a finite, increasing ``t`` and the results' time
+    range lies (to ``min_overlap`` of its span) inside the truth's: results on another time axis
+    (e.g. absolute log time against a truth starting at 0) must not be silently interpolated
+    against the truth's last value."""
+    for name, frame in (("results", results), ("truth", truth)):
+        if "t" not in frame.columns:
+            raise ValueError(f"{name} have no column 't' (time [s])")
+        if len(frame) < 2:
+            raise ValueError(f"{name} have {len(frame)} rows; need at least 2")
+        t = frame["t"].to_numpy(dtype=float)
+        if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+            raise ValueError(f"{name} column 't' must be finite and strictly increasing")
+    tr = results["t"].to_numpy(dtype=float)
+    tt = truth["t"].to_numpy(dtype=float)
+    span = max(tr[-1] - tr[0], 1e-9)
+    overlap = max(0.0, min(tr[-1], tt[-1]) - max(tr[0], tt[0]))
+    if overlap < min_overlap * span:
+        raise ValueError(f"time ranges do not overlap: results t = {tr[0]:.6g} ... {tr[-1]:.6g} s, truth t = "
+                         f"{tt[0]:.6g} ... {tt[-1]:.6g} s ({overlap / span:.0%} of the results inside the truth; "
+                         f"need {min_overlap:.0%}). Results from 'tyrefric replay' use time since the log's first "
+                         f"frame; absolute time is in 't_absolute'")
+
+
+def required_truth_columns(truth: pd.DataFrame, names: Sequence[str], wheels: Sequence[str]) -> None:
+    missing = [f"{n}_{w}" for n in names for w in wheels if f"{n}_{w}" not in truth.columns]
+    if missing:
+        raise ValueError(f"truth has no column(s) {', '.join(missing)} (is it a simulator truth.csv?)")
 
 
 def truth_at(truth: pd.DataFrame, t: np.ndarray, name: str, wheel: str, hold: bool = False) -> np.ndarray:
@@ -102,7 +139,13 @@ def detection_delay(t: np.ndarray, estimate: np.ndarray, valid: np.ndarray, mu_t
 
 def evaluate(results: pd.DataFrame, truth: pd.DataFrame, wheels: Sequence[str] = WHEELS,
              *, follow_tolerance: float = 0.15, estimate: str = "mu_potential") -> List[WheelErrors]:
-    t = results["t"].to_numpy(dtype=float)
+    check_time_bases(results, truth)
+    required_truth_columns(truth, ("mu", "mu_used", "surface_mu"), wheels)
+    tt = truth["t"].to_numpy(dtype=float)
+    t_all = results["t"].to_numpy(dtype=float)
+    inside = (t_all >= tt[0]) & (t_all <= tt[-1])
+    results = results.loc[inside]
+    t = t_all[inside]
     out = []
     for w in wheels:
         est = column(results, estimate, w)

@@ -5,8 +5,13 @@ channel), sampling at the configured rate (``[can.estimator] rate_hz``) and esti
 run in C++ - the same code as the ``tyrefric-ecu`` program - so the result equals what the
 ECU would have produced on that log. The DataFrame has the columns of
 ``Estimator.run`` (``OUTPUT_COLUMNS``), one row per estimator step, plus ``stale_signals``
-(the supervisor's stale mask that was fed to the estimator); ``df.attrs["stats"]`` holds
-the counters (frames per bus, decode errors, drops, stale periods, bus-state changes).
+(the supervisor's stale mask that was fed to the estimator) and ``t_absolute``;
+``df.attrs["stats"]`` holds the counters (frames per bus, decode errors, drops, stale
+periods, bus-state changes, ``first_frame_ns``).
+
+Time base: ``t`` is the time since the log's first frame [s] (so a simulated drive's
+results share the axis of its ``truth.csv``, whose t = 0 is the first frame); the
+absolute time stamp of each estimate (the log's clock, e.g. Unix time) is ``t_absolute``.
 """
 
 from __future__ import annotations
@@ -36,10 +41,19 @@ def _config(config: ConfigLike) -> EstimatorConfig:
     return cfg
 
 
-def _frame(out: Mapping[str, Any]) -> pd.DataFrame:
+def _frame(out: Mapping[str, Any], first_frame_ns: Optional[int] = None) -> pd.DataFrame:
     df = pd.DataFrame({name: out[name] for name in OUTPUT_COLUMNS})
     df["stale_signals"] = out["stale_signals"]
-    df.attrs["stats"] = dict(out["stats"])
+    stats = dict(out["stats"])
+    if first_frame_ns is not None:
+        stats["first_frame_ns"] = int(first_frame_ns)
+    first = stats.get("first_frame_ns")
+    absolute = df["t"].to_numpy(dtype=float)
+    # Relative time from the integer origin: exact to the nanosecond, not 1.6e9 - 1.6e9 in doubles.
+    origin_s = (int(first) // 1_000_000_000, (int(first) % 1_000_000_000) * 1e-9) if first is not None else (0, 0.0)
+    df["t"] = (absolute - origin_s[0]) - origin_s[1]
+    df["t_absolute"] = absolute
+    df.attrs["stats"] = stats
     return df
 
 
@@ -96,6 +110,8 @@ def replay_messages(messages: Iterable[Any], config: ConfigLike = None,
     names = [str(n) for n in frames["bus_names"]]  # type: ignore[union-attr]
     if channels:
         names = [channels.get(n, n) for n in names]
+    t_ns = np.asarray(frames["t_ns"])
     return _frame(_core.pipeline.run_frames(
         cfg, frames["t_ns"], frames["bus"], names, frames["id"], frames["extended"], frames["kind"],
-        frames["fd"], np.ascontiguousarray(frames["data"]), frames["length"]))
+        frames["fd"], np.ascontiguousarray(frames["data"]), frames["length"]),
+        first_frame_ns=int(t_ns.min()) if t_ns.size else None)

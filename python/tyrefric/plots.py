@@ -65,14 +65,46 @@ def _lr(ax, df, name, scale=1.0, truth=None, truth_name=None, label=""):
     ax.legend(fontsize=7, loc="best")
 
 
+def shade_invalid(ax, t: np.ndarray, valid: np.ndarray, label: str = "estimate_invalid") -> None:
+    """Grey bands over the stretches where the estimator says its estimate is unknown
+    (``estimate_invalid`` set; ``tyrefric.evaluation.valid_mask``)."""
+    t = np.asarray(t, dtype=float)
+    invalid = ~np.asarray(valid, dtype=bool)
+    if t.size and invalid.any():
+        ax.fill_between(t, 0.0, 1.0, where=invalid, step="post", color="0.85", linewidth=0,
+                        transform=ax.get_xaxis_transform(), label=label, zorder=0)
+
+
+def observed(values: Optional[np.ndarray]) -> Optional[np.ndarray]:
+    """A per-sample μ with its unobservable samples (written as 0 by the estimator) as gaps (NaN)."""
+    if values is None:
+        return None
+    v = np.asarray(values, dtype=float)
+    return np.where(np.isfinite(v) & (v > 0.0), v, np.nan)
+
+
+def mu_limits(ax, *series: Optional[np.ndarray], floor: float = 1.2) -> None:
+    """y range from 0 to the data's maximum (at least ``floor``): nothing the estimator printed is clipped."""
+    top, bottom = floor, 0.0
+    for s in series:
+        if s is not None and np.isfinite(s).any():
+            top = max(top, 1.05 * float(np.nanmax(s)))
+            bottom = min(bottom, float(np.nanmin(s)))
+    ax.set_ylim(bottom - 0.02, top)
+
+
 def drive_figures(drive: str, sensors: pd.DataFrame, results: pd.DataFrame, truth: pd.DataFrame,
-                  out_dir: pathlib.Path, progress=None) -> List[pathlib.Path]:
-    """The four thesis-layout figures of one drive; ``progress(fraction)`` after each."""
+                  out_dir: pathlib.Path, progress=None, *, estimator: str = "", config: str = "") -> List[pathlib.Path]:
+    """The four thesis-layout figures of one drive; ``progress(fraction)`` after each.
+    ``estimator`` and ``config`` name what produced ``results`` in the titles."""
     plt = _pyplot()
     tick = progress or (lambda f: None)
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
+    source = ", ".join(x for x in (f"estimator {estimator}" if estimator else "", f"config {config}" if config else "")
+                       if x)
+    source = f" ({source})" if source else ""
 
     # 1. Vehicle data (thesis Fig. 76).
     fig, axes = plt.subplots(3, 2, figsize=FIG_SIZE_IN, constrained_layout=True)
@@ -100,7 +132,7 @@ def drive_figures(drive: str, sensors: pd.DataFrame, results: pd.DataFrame, trut
     axes[2, 1].plot(tt, np.degrees(0.5 * (_col(truth, "alpha", "fl") + _col(truth, "alpha", "fr"))), color="tab:green",
                     ls="--", lw=0.8, label="αF truth")
     axes[2, 1].legend(fontsize=7); _panel(axes[2, 1], "slip angles", "deg")
-    fig.suptitle(f"{drive}: vehicle data")
+    fig.suptitle(f"{drive}: vehicle data{source}")
     paths.append(_save(fig, out_dir / f"{drive}_vehicle.png"))
     tick(0.25)
 
@@ -112,7 +144,7 @@ def drive_figures(drive: str, sensors: pd.DataFrame, results: pd.DataFrame, trut
     _lr(axes[1, 1], sensors, "tie_rod_force", truth=truth, label="FTR"); _panel(axes[1, 1], "tie-rod forces", "N")
     _lr(axes[2, 0], results, "fy", truth=truth, label="Fy"); _panel(axes[2, 0], "lateral forces", "N")
     _lr(axes[2, 1], results, "fz", truth=truth, label="Fz"); _panel(axes[2, 1], "wheel loads", "N")
-    fig.suptitle(f"{drive}: torques and forces (dashed: truth)")
+    fig.suptitle(f"{drive}: torques and forces (dashed: truth){source}")
     paths.append(_save(fig, out_dir / f"{drive}_torques_forces.png"))
     tick(0.5)
 
@@ -122,33 +154,43 @@ def drive_figures(drive: str, sensors: pd.DataFrame, results: pd.DataFrame, trut
     _lr(axes[0, 1], results, "trail", truth=truth, label="t"); _panel(axes[0, 1], "pneumatic trail t (truth: apparent -Mz/Fy)", "m")
     _lr(axes[1, 0], results, "adhesion_fraction", truth=truth, label="λ"); _panel(axes[1, 0], "adhesion fraction λ (truth: (1-u)^(1/3))", "-")
     _lr(axes[1, 1], results, "transition_point", label="xt"); _panel(axes[1, 1], "transition point x_t", "m")
-    fig.suptitle(f"{drive}: brush tyre model quantities")
+    fig.suptitle(f"{drive}: brush tyre model quantities{source}")
     paths.append(_save(fig, out_dir / f"{drive}_brush_model.png"))
     tick(0.75)
 
-    # 4. Friction state (thesis Fig. 79), with the fused estimate and the truth.
+    # 4. Friction state (thesis Fig. 79), with the fused estimate and the truth. Grey: the
+    # estimator's estimate_invalid; per-sample routes drawn only where they were observable.
+    from tyrefric.evaluation import valid_mask
+
     fig, axes = plt.subplots(4, 2, figsize=FIG_SIZE_IN, constrained_layout=True, sharex=True)
     rows = (("mu_potential_mz", "μ potential 01 (Mz route)"), ("mu_potential_fy", "μ potential 02 (Fy route)"),
             ("mu_used", "μ used"), ("mu_available", "μ available"))
-    for r, (name, title) in enumerate(rows):
-        for c, (w, colour) in enumerate((("fl", LEFT), ("fr", RIGHT))):
+    for c, (w, colour) in enumerate((("fl", LEFT), ("fr", RIGHT))):
+        valid = valid_mask(results, w)
+        fused = _col(results, "mu_potential", w)
+        for r, (name, title) in enumerate(rows):
             ax = axes[r, c]
+            shade_invalid(ax, rt, valid)
             y = _col(results, name, w)
-            if y is not None:
-                ax.plot(rt, y, color=colour, lw=0.6, alpha=0.6, label="per sample" if r < 2 else "estimate")
+            truth_mu = _col(truth, "mu", w)
             if r < 2:
-                fused = _col(results, "mu_potential", w)
-                if fused is not None:
-                    ax.plot(rt, fused, color="k", lw=1.2, label="fused")
-                ax.plot(tt, _col(truth, "mu", w), color="tab:green", lw=1.2, ls="--", label="truth μ")
-            elif name == "mu_used":
-                ax.plot(tt, _col(truth, "mu_used", w), color="tab:green", lw=1.0, ls="--", label="truth")
+                per_sample = observed(y)
+                if per_sample is not None:
+                    ax.plot(rt, per_sample, color=colour, lw=0.6, alpha=0.6, label="per sample")
+                ax.plot(rt, np.where(valid, fused, np.nan), color="k", lw=1.2, label="fused (valid)")
+                ax.plot(rt, np.where(valid, np.nan, fused), color="k", lw=0.8, alpha=0.35, label="fused (invalid)")
+                ax.plot(tt, truth_mu, color="tab:green", lw=1.2, ls="--", label="truth μ")
+                mu_limits(ax, per_sample, fused, truth_mu)
             else:
-                ax.plot(tt, _col(truth, "mu_available", w), color="tab:green", lw=1.0, ls="--", label="truth")
-            ax.set_ylim(-0.1, 1.4)
-            _panel(ax, f"{title} {'left' if w == 'fl' else 'right'}", "-")
-            ax.legend(fontsize=7, loc="lower left")
-    fig.suptitle(f"{drive}: friction state of the front tyres")
+                truth_name = "mu_used" if name == "mu_used" else "mu_available"
+                if y is not None:
+                    ax.plot(rt, y, color=colour, lw=0.8, label="estimate")
+                yt = _col(truth, truth_name, w)
+                ax.plot(tt, yt, color="tab:green", lw=1.0, ls="--", label="truth")
+                mu_limits(ax, y, yt, floor=1.0)
+            _panel(ax, f"{title} {'left' if w == 'fl' else 'right'}", "μ [-]")
+            ax.legend(fontsize=6, loc="lower left", ncol=2)
+    fig.suptitle(f"{drive}: friction state of the front tyres{source}; grey: estimate_invalid")
     paths.append(_save(fig, out_dir / f"{drive}_friction_state.png"))
     tick(1.0)
     return paths
@@ -248,3 +290,42 @@ def brush_figures(out_dir: pathlib.Path, *, fz: float = 4000.0, a: float = 0.063
     fig.suptitle("Fig. 74: simulation of friction potential, used and available (true μ = 0.8)")
     paths.append(_save(fig, out_dir / "fig74_proof_of_concept.png"))
     return paths
+
+
+def replay_figure(results: pd.DataFrame, path: pathlib.Path, *, config: str = "") -> pathlib.Path:
+    """``tyrefric replay --plot``: fused μ_potential (valid solid, invalid faint, grey bands where the
+    estimator says estimate_invalid), its σ band and μ_used per front wheel, and the stale input."""
+    from tyrefric.estimator import Flag
+    from tyrefric.evaluation import valid_mask
+
+    plt = _pyplot()
+    t = results["t"].to_numpy(dtype=float)
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(9, 7.5), constrained_layout=True)
+    for ax, (wheel, colour) in zip(axes[:2], (("fl", LEFT), ("fr", RIGHT))):
+        valid = valid_mask(results, wheel)
+        mu = results[f"mu_potential_{wheel}"].to_numpy(dtype=float)
+        std = results[f"mu_potential_std_{wheel}"].to_numpy(dtype=float)
+        used = results[f"mu_used_{wheel}"].to_numpy(dtype=float)
+        shade_invalid(ax, t, valid)
+        ax.plot(t, np.where(valid, mu, np.nan), color=colour, label=f"μ potential {wheel.upper()} (valid)")
+        ax.plot(t, np.where(valid, np.nan, mu), color=colour, alpha=0.3, lw=0.8, label="μ potential (invalid)")
+        ax.fill_between(t, np.where(valid, mu - std, np.nan), np.where(valid, mu + std, np.nan), color=colour,
+                        alpha=0.2, label="± σ")
+        ax.plot(t, used, color=colour, linestyle=":", label=f"μ used {wheel.upper()}")
+        ax.set_ylabel(f"{wheel.upper()} friction μ [-]")
+        mu_limits(ax, mu, used)
+        ax.legend(loc="lower left", fontsize=7, ncol=2)
+        ax.grid(True, alpha=0.3)
+    stale = (results["vehicle_flags"].to_numpy().astype(np.int64) & int(Flag.stale_input)) != 0
+    axes[2].step(t, stale.astype(int), where="post", label="stale input")
+    for wheel, colour in (("fl", LEFT), ("fr", RIGHT)):
+        axes[2].step(t, (~valid_mask(results, wheel)).astype(float) * 0.5 + (0.02 if wheel == "fr" else 0.0),
+                     where="post", color=colour, label=f"{wheel.upper()} estimate_invalid (0.5)")
+    axes[2].set_ylabel("flag")
+    axes[2].set_xlabel("time since the log's first frame [s]")
+    axes[2].legend(loc="best", fontsize=7)
+    fig.suptitle(f"tyrefric replay: estimator FrictionEstimator{', config ' + config if config else ''}; "
+                 "grey: estimate_invalid")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return pathlib.Path(path)

@@ -161,6 +161,7 @@ TyreConfig read_tyre(TableReader r) {
   } else if (t.half_length_source == tyre::HalfLengthSource::effective_trail) {
     r.fail("zero_slip_trail", "required table is missing (half_length_source = \"effective_trail\" needs t0(Fz))");
   }
+  if (auto c = r.table_if("cornering_stiffness")) t.cornering_stiffness = read_load_curve(*c, "stiffness_n_per_rad", false);
   t.characteristic = read_characteristic(r.table("characteristic"), t);
   r.finish();
   return t;
@@ -239,6 +240,16 @@ TuningConfig read_tuning(TableReader r) {
   t.yaw_acceleration_cutoff_hz = r.positive("yaw_acceleration_cutoff_hz");
   t.signal_timeout_s = r.positive("signal_timeout_s");
   t.vertical_load_moment = r.boolean_or("vertical_load_moment", false);
+  t.lateral_force_split = r.choice_or("lateral_force_split", {"load", "slip_angle"}, "load") == "slip_angle"
+                              ? LateralForceSplitMode::slip_angle
+                              : LateralForceSplitMode::load;
+  t.mu_max = r.number_in_or("mu_max", 0.1, 10.0, 1.6);
+  t.lower_bound_sigmas = r.number_in_or("lower_bound_sigmas", 0.0, 10.0, 2.0);
+  if (auto m = r.table_if("model_error")) {
+    t.model_error.lateral_force_relative = m->number_in_or("lateral_force_relative", 0.0, 1.0, 0.0);
+    t.model_error.trail_relative = m->number_in_or("trail_relative", 0.0, 1.0, 0.0);
+    m->finish();
+  }
   {
     TableReader s = r.table("input_std");
     t.input_std.lateral_force = s.positive("lateral_force_n");
@@ -367,6 +378,11 @@ EstimatorConfig config_from_document(const toml::table& root, std::string source
     cfg.can = read_can(*can, cfg, dbc_directory);
   }
   r.finish();
+  if (cfg.estimator.lateral_force_split == LateralForceSplitMode::slip_angle && !cfg.tyre.cornering_stiffness) {
+    throw ConfigError("tyre.cornering_stiffness",
+                      "required table is missing (estimator.lateral_force_split = \"slip_angle\" needs C(Fz); "
+                      "`tyrefric calibrate characteristic` writes it, or set lateral_force_split = \"load\")");
+  }
   if (cfg.tyre.characteristic == CharacteristicKind::table) {
     // The table must cover every load the estimator accepts (beyond it the inversion would
     // silently extrapolate): the wheel-load sensor's valid range.

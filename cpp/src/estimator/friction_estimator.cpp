@@ -3,7 +3,9 @@
 #include <cmath>
 
 #include "tyrefric/estimator/flags.hpp"
+#include "tyrefric/detail/interpolation.hpp"
 #include "tyrefric/vehicle/bicycle_model.hpp"
+#include "tyrefric/vehicle/lateral_force_split.hpp"
 #include "tyrefric/vehicle/velocity.hpp"
 
 namespace tyrefric::estimator {
@@ -41,7 +43,8 @@ void sanitize(WheelState& w) noexcept {
                     &w.half_contact_length, &w.trail, &w.adhesion_fraction, &w.transition_point, &w.mu_used,
                     &w.mu_potential_mz, &w.mu_potential_fy, &w.mu_potential_sample_std, &w.mu_potential,
                     &w.mu_potential_std, &w.time_since_update, &w.mu_available, &w.caster, &w.kingpin,
-                    &w.tie_rod_lever_arm, &w.zero_slip_trail_learned}) {
+                    &w.tie_rod_lever_arm, &w.zero_slip_trail_learned, &w.mu_potential_lower, &w.slip_angle,
+                    &w.lateral_force_share}) {
     sanitize(*v, w.flags);
   }
 }
@@ -122,6 +125,7 @@ void FrictionEstimator::reset() noexcept {
   }
   t_last_ = 0.0;
   started_ = false;
+  trusted_[0] = trusted_[1] = false;
 }
 
 FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
@@ -206,7 +210,32 @@ FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
     wflags[0] |= bit(Flag::wheel_load_out_of_range);
     wflags[1] |= bit(Flag::wheel_load_out_of_range);
   }
-  const vehicle::WheelLateralForces fy = vehicle::split_by_load(axle.front, fz[0], fz[1]);  // thesis 6.6
+  // Per-wheel slip angles, and the axle force shared by them (docs/method.md 2) or by load (thesis 6.6).
+  const vehicle::FrontWheelSlipAngles wheel_slip =
+      vehicle::front_wheel_slip_angles(config_.vehicle, v.vx, v.vy, r, delta, delta);
+  slip_wheel_[0] = wheel_slip.valid ? wheel_slip.left : 0.0;
+  slip_wheel_[1] = wheel_slip.valid ? wheel_slip.right : 0.0;
+  vehicle::WheelLateralForces fy = vehicle::split_by_load(axle.front, fz[0], fz[1]);
+  share_[0] = (fz[0] > 0.0 && fz[1] > 0.0) ? fz[0] / (fz[0] + fz[1]) : 0.5;
+  if (tuning.lateral_force_split == LateralForceSplitMode::slip_angle && wheel_slip.valid &&
+      config_.tyre.cornering_stiffness) {
+    const tyre::LoadCurve& c = *config_.tyre.cornering_stiffness;
+    vehicle::WheelForceModelInput in[2];
+    for (std::size_t i = 0; i < 2; ++i) {
+      in[i].slip_angle = slip_wheel_[i];
+      in[i].fz = fz[i];
+      // A wheel's own friction estimate shapes its predicted saturation only while it is valid
+      // (known to its sigma limit). Otherwise the prior stands in: feeding an uncertain estimate back
+      // into its own share would let a low estimate lower its force and so itself (a loop that drifts).
+      const double mu_own = std::fmin(std::fmax(wheels_[i].fusion.mean(), 0.1), tuning.mu_max);
+      in[i].mu = trusted_[i] ? mu_own : tuning.fusion.initial_mu;
+      in[i].cornering_stiffness = detail::interpolate(c.fz, c.values, fz[i]).value;
+    }
+    const vehicle::LateralForceSplit split = vehicle::split_by_slip_angle(axle.front, in[0], in[1]);
+    fy = split.forces;
+    share_[0] = split.left_share;
+  }
+  share_[1] = 1.0 - share_[0];
 
   // Plausibility monitors on the raw signals (estimator/monitors/): their flags block the
   // affected wheels, and the tie-rod forces come back with a tracked offset removed.
@@ -318,13 +347,26 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
     w.learner.offer(dt, fz, fy, eligible ? inv.trail : -1.0, slip_front_, inv.mu_used, w.fusion.mean());
   }
 
-  const FusionOutcome outcome = w.fusion.step(dt, observable, inv.mu_potential, inv.mu_potential_std);
+  // A per-sample value beyond the physically possible is no measurement (docs/method.md 6).
+  const bool plausible = inv.mu_potential <= config_.estimator.mu_max + 3.0 * inv.mu_potential_std;
+  const FusionOutcome outcome = w.fusion.step(dt, observable && plausible, inv.mu_potential, inv.mu_potential_std,
+                                              inv.mu_potential_model_std);
+  // Bounds (docs/method.md 6): mu >= mu_used, so mu_used - k sigma is a lower bound from this sample
+  // alone; the fused estimate is lifted to it. Only from a sample the monitors trust.
+  constexpr std::uint32_t kBoundBlocking = bit(Flag::low_speed) | bit(Flag::stale_input) |
+                                           bit(Flag::input_out_of_range) | bit(Flag::inconsistent_sign) | kFaultFlags;
+  double lower = 0.0;
+  if ((flags & (kBoundBlocking | fault_flags_)) == 0) {
+    lower = std::fmax(0.0, inv.mu_used - config_.estimator.lower_bound_sigmas * inv.mu_used_std);
+    w.fusion.raise_to(std::fmin(lower, config_.estimator.mu_max));
+  }
   if (outcome == FusionOutcome::rejected) flags |= bit(Flag::outlier_rejected);
   if (outcome == FusionOutcome::reacquired) flags |= bit(Flag::fusion_reacquired);
   if (outcome == FusionOutcome::accepted || outcome == FusionOutcome::reacquired) flags |= bit(Flag::measurement_accepted);
   // Degrade to "unknown" rather than report a held number as valid: while a fault is active, or
   // once the held estimate's sigma has grown beyond the configured limit.
-  if ((flags & fault_flags_) != 0 || !(w.fusion.std() <= config_.estimator.monitors.max_valid_std)) {
+  if ((flags & fault_flags_) != 0 || !(w.fusion.std() <= config_.estimator.monitors.max_valid_std) ||
+      !(w.fusion.mean() <= config_.estimator.mu_max)) {
     flags |= bit(Flag::estimate_invalid);
   }
 
@@ -351,6 +393,11 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   out.kingpin = m.kingpin_angle;
   out.tie_rod_lever_arm = m.lever_arm;
   out.zero_slip_trail_learned = stage.learned_t0;
+  out.mu_potential_lower = lower;
+  const std::size_t index = &w == &wheels_[0] ? 0 : 1;
+  trusted_[index] = (flags & bit(Flag::estimate_invalid)) == 0;
+  out.slip_angle = slip_wheel_[index];
+  out.lateral_force_share = share_[index];
   out.flags = flags;
   sanitize(out);
 }

@@ -16,11 +16,17 @@ void FrictionFusion::reset() noexcept {
   mean_ = config_.initial_mu;
   variance_ = config_.initial_std * config_.initial_std;
   time_since_update_ = gated_time_ = gated_sum_ = gated_weight_ = 0.0;
+  model_std_ = 0.0;
 }
 
-double FrictionFusion::std() const noexcept { return std::sqrt(variance_); }
+double FrictionFusion::std() const noexcept { return std::sqrt(variance_ + model_std_ * model_std_); }
 
-FusionOutcome FrictionFusion::step(double dt, bool has_measurement, double mu, double sigma) noexcept {
+void FrictionFusion::raise_to(double lower_bound) noexcept {
+  if (std::isfinite(lower_bound) && lower_bound > mean_) mean_ = lower_bound;
+}
+
+FusionOutcome FrictionFusion::step(double dt, bool has_measurement, double mu, double sigma,
+                                   double model_sigma) noexcept {
   if (!(dt >= 0.0) || !std::isfinite(dt)) dt = 0.0;
   const double q = config_.process_noise_per_sqrt_s;
   variance_ = std::min(variance_ + q * q * dt, kMaxVariance);  // random-walk prediction
@@ -42,6 +48,7 @@ FusionOutcome FrictionFusion::step(double dt, bool has_measurement, double mu, d
     if (gated_time_ < 0.5 * config_.follow_time_s) return FusionOutcome::rejected;
     mean_ = gated_sum_ / gated_weight_;  // a persistent jump beyond the gate: restart there
     variance_ = r;
+    model_std_ = std::isfinite(model_sigma) ? std::min(std::max(model_sigma, 0.0), s) : 0.0;
     gated_time_ = gated_sum_ = gated_weight_ = 0.0;
     time_since_update_ = 0.0;
     return FusionOutcome::reacquired;
@@ -50,6 +57,9 @@ FusionOutcome FrictionFusion::step(double dt, bool has_measurement, double mu, d
   const double gain = variance_ / (variance_ + r);
   mean_ += gain * innovation;
   variance_ *= (1.0 - gain);
+  // The floor follows the accepted samples' model sigma with the follower's time constant.
+  const double m = std::isfinite(model_sigma) ? std::min(std::max(model_sigma, 0.0), s) : 0.0;
+  model_std_ += kappa * (m - model_std_);
   time_since_update_ = 0.0;
   return FusionOutcome::accepted;
 }

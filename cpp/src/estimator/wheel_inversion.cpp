@@ -1,5 +1,7 @@
 #include "tyrefric/estimator/wheel_inversion.hpp"
 
+#include <cmath>
+
 #include "tyrefric/estimator/flags.hpp"
 
 namespace tyrefric::estimator {
@@ -7,11 +9,16 @@ namespace tyrefric::estimator {
 WheelInversion::WheelInversion(const EstimatorConfig& config)
     : adhesion_min_(config.estimator.adhesion_min), adhesion_max_(config.estimator.adhesion_max),
       min_lateral_force_(config.estimator.min_lateral_force), min_mu_used_(config.estimator.min_mu_used),
-      sigma_(config.estimator.input_std),
+      sigma_(config.estimator.input_std), model_error_(config.estimator.model_error),
       characteristic_(make_characteristic(config.tyre)) {}
 
 WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, double half_length) const noexcept {
-  const tyre::InversionSigma sigma{sigma_.lateral_force, sigma_.aligning_moment, sigma_.wheel_load, sigma_.half_length};
+  // Sensor noise and model error are independent: add in quadrature (docs/method.md 6).
+  const double sigma_fy = std::hypot(sigma_.lateral_force, model_error_.lateral_force_relative * std::fabs(fy));
+  const double sigma_mz = std::hypot(sigma_.aligning_moment, model_error_.trail_relative * std::fabs(mz));
+  const tyre::InversionSigma sigma{std::isfinite(sigma_fy) ? sigma_fy : sigma_.lateral_force,
+                                   std::isfinite(sigma_mz) ? sigma_mz : sigma_.aligning_moment, sigma_.wheel_load,
+                                   sigma_.half_length};
   const tyre::InversionLimits limits{adhesion_min_, adhesion_max_, min_lateral_force_};
   const tyre::InversionResult b = characteristic_.invert(fy, mz, fz, half_length, 0.0, sigma, limits);
   WheelInversionResult out;
@@ -21,6 +28,7 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
   out.mu_potential_mz = b.mu_potential_mz;
   out.mu_potential_fy = b.mu_potential_fy;
   out.mu_used = b.mu_used;
+  out.mu_used_std = fz > 0.0 && std::isfinite(fz) ? sigma.fy / fz : 0.0;
   switch (b.regime) {
     case tyre::InversionRegime::invalid_input: out.flags |= bit(Flag::input_out_of_range); break;
     case tyre::InversionRegime::full_adhesion: out.flags |= bit(Flag::insufficient_excitation); break;
@@ -37,6 +45,15 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
     // and the only valid one in full sliding (METHOD.md 6).
     out.mu_potential = b.mu_potential_fy;
     out.mu_potential_std = b.mu_potential_std;
+    // The same Jacobian with only the model errors: the part of sigma that is the same on the next
+    // sample (a wrong split or trail stays wrong), which the fusion keeps as a floor.
+    const double model_fy = model_error_.lateral_force_relative * std::fabs(fy);
+    const double model_mz = model_error_.trail_relative * std::fabs(mz);
+    if (model_fy > 0.0 || model_mz > 0.0) {
+      const tyre::InversionSigma model{model_fy, model_mz, 0.0, 0.0};
+      const tyre::InversionResult m = characteristic_.invert(fy, mz, fz, half_length, 0.0, model, limits);
+      out.mu_potential_model_std = std::isfinite(m.mu_potential_std) ? m.mu_potential_std : out.mu_potential_std;
+    }
   }
   return out;
 }

@@ -29,6 +29,7 @@ const Column kColumns[kFloatColumnCount] = {
     TYREFRIC_WHEEL(fz), TYREFRIC_WHEEL(fy), TYREFRIC_WHEEL(mz_total), TYREFRIC_WHEEL(mz_caster),
     TYREFRIC_WHEEL(mz_vertical), TYREFRIC_WHEEL(mz_pneumatic), TYREFRIC_WHEEL(mz_tyre), TYREFRIC_WHEEL(caster),
     TYREFRIC_WHEEL(kingpin), TYREFRIC_WHEEL(tie_rod_lever_arm), TYREFRIC_WHEEL(zero_slip_trail_learned),
+    TYREFRIC_WHEEL(mu_potential_lower), TYREFRIC_WHEEL(slip_angle), TYREFRIC_WHEEL(lateral_force_share),
     TYREFRIC_VEHICLE(steering_angle), TYREFRIC_VEHICLE(vx), TYREFRIC_VEHICLE(vy), TYREFRIC_VEHICLE(sideslip_angle),
     TYREFRIC_VEHICLE(slip_angle_front), TYREFRIC_VEHICLE(slip_angle_rear), TYREFRIC_VEHICLE(fy_front),
     TYREFRIC_VEHICLE(fy_rear), TYREFRIC_VEHICLE(yaw_acceleration),

@@ -133,11 +133,17 @@ def _mu_error(reference: tc.Curve, other: tc.Curve, u_lo: float, u_hi: float, mi
 
 
 def calibrate(sweeps: Sequence[Sweep], *, points: int = 41, min_force_fraction: float = 0.02,
-              mu_tolerance: float = 0.005, u_check: Tuple[float, float] = (0.45, 0.95), min_slope: float = 0.01,
-              provenance: str = "bench data", linear_range_deg: float = 1.0) -> CharacteristicCalibration:
+              mu_tolerance: float = 0.005, u_check: Tuple[float, float] = (0.45, 0.95),
+              min_slope: Optional[float] = None, provenance: str = "bench data",
+              linear_range_deg: float = 1.0) -> CharacteristicCalibration:
     if not sweeps:
         raise TyreBenchError("no sweeps")
     warnings: List[str] = []
+    t0 = trail_workflow.calibrate(sweeps, linear_range_deg)
+    if min_slope is None:
+        # Flat means flat for this tyre: a quarter of its zero-slip trail per unit of utilisation
+        # (0.01 m for a tyre with t0 = 40 mm; a small-trail tyre keeps its observable range).
+        min_slope = 0.25 * float(np.median(np.asarray(t0.trail_m, dtype=float)))
     # mu of each sweep: known, or the mean of the two peaks per load.
     curves: List[tc.Curve] = []
     for s in sweeps:
@@ -189,8 +195,7 @@ def calibrate(sweeps: Sequence[Sweep], *, points: int = 41, min_force_fraction: 
         if lo > u_check[0] or hi < u_check[1]:
             warnings.append(f"{fz:g} N, mu {mu:.3f}, sign {sign:+d}: observable u {lo:.3f} ... {hi:.3f} does not "
                             f"cover {u_check[0]:g} ... {u_check[1]:g}")
-    # Zero-slip trail per load for the brush comparison (first friction level at that load).
-    t0 = trail_workflow.calibrate(sweeps, linear_range_deg)
+    # t0 (above) is also the zero-slip trail per load for the brush comparison.
     return CharacteristicCalibration(
         curves=kept, all_curves=curves, mu_spread=mu_spread, sign_spread=sign_spread, mu_axis_kept=mu_axis,
         sign_split_kept=split, observable=observable,
@@ -221,6 +226,26 @@ def calibrate_source(source, loads: Optional[Sequence[float]] = None,
         sweeps = read_sweeps(path)
         provenance = f"bench record {path.name}"
     return calibrate(sweeps, provenance=provenance, **options)
+
+
+def cornering_stiffness_table(property_file, loads: Sequence[float],
+                              scaling_coefficients: Optional[Dict[str, float]] = None) -> Dict[str, List[float]]:
+    """``[tyre.cornering_stiffness]`` of a property file: C(Fz) = dFy/dalpha at 0.5 deg (central
+    difference, so a horizontal shift cancels), at ``loads`` [N] (docs/method.md 2)."""
+    from tyrefric.magic_formula import MagicFormulaTyre, with_scaling_coefficients
+
+    text = pathlib.Path(property_file).read_text(encoding="latin-1")
+    if scaling_coefficients:
+        text = with_scaling_coefficients(text, scaling_coefficients)
+    tyre = MagicFormulaTyre.from_tir_text(text, str(property_file))
+    fz = np.asarray(sorted(float(v) for v in loads), dtype=float)
+    alpha = np.radians(0.5)
+    up = tyre.evaluate(np.full(fz.size, alpha), fz)
+    down = tyre.evaluate(np.full(fz.size, -alpha), fz)
+    stiffness = (np.asarray(up.fy) - np.asarray(down.fy)) / (2.0 * alpha)
+    if not np.all(np.isfinite(stiffness)) or np.any(stiffness <= 0.0):
+        raise TyreBenchError(f"{property_file}: cornering stiffness not positive at loads {fz.tolist()} N")
+    return {"fz_n": [float(v) for v in fz], "stiffness_n_per_rad": [float(f"{v:.6g}") for v in stiffness]}
 
 
 def config_tables(result: CharacteristicCalibration):
@@ -311,9 +336,15 @@ def _run(args: argparse.Namespace) -> int:
                               points=args.points, mu_tolerance=args.mu_tolerance, min_slope=args.min_slope)
     print(result.summary())
     table = config_tables(result)
+    stiffness = None
+    if pathlib.Path(args.data).suffix.lower() == ".tir":
+        grid = sorted(set(loads or trail_workflow.default_loads(pathlib.Path(args.data))) | {1000.0, 8000.0})
+        stiffness = cornering_stiffness_table(args.data, grid, parse_scaling(args.tir_scaling))
 
     def edit(document) -> None:
         table_of(document, "tyre")["characteristic"] = table
+        if stiffness is not None:
+            table_of(document, "tyre")["cornering_stiffness"] = stiffness
 
     written = write_config_copy(args.config, args.output, args.in_place, edit)
     print(f"wrote {written}")
@@ -335,9 +366,9 @@ def register(subparsers) -> None:
                         help=".tir only: override the file's scaling coefficients, e.g. LTR=0.5,LRES=0.5 "
                              "(the simulator's truth tyre)")
     parser.add_argument("--points", type=int, default=41, help="u samples per curve (default 41)")
-    parser.add_argument("--min-slope", type=float, default=0.01, metavar="M",
-                        help="|dT/du| [m] below which T counts as flat (not observable; default 0.01). It is absolute: "
-                             "scale it with the trail (e.g. 0.005 for LTR = 0.5)")
+    parser.add_argument("--min-slope", type=float, default=None, metavar="M",
+                        help="|dT/du| [m] below which T counts as flat (not observable; default: a quarter of the "
+                             "tyre's median zero-slip trail, 0.01 m for t0 = 40 mm)")
     parser.add_argument("--mu-tolerance", type=float, default=0.005,
                         help="keep the mu axis / sign split when ignoring it errs by more (default 0.005)")
     parser.set_defaults(func=_run)

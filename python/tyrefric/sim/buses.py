@@ -106,8 +106,11 @@ def _period_ns(period_s: float) -> int:
 
 
 def build_bus(plan: BusPlan, channels: Dict[str, Channel], truth_t: np.ndarray, truth: Dict[str, np.ndarray],
-              duration_s: float, rng: np.random.Generator) -> List[MessageStream]:
-    """Sample, quantise and encode every message of one bus."""
+              duration_s: float, rng: np.random.Generator, encode: bool = True) -> List[MessageStream]:
+    """Sample, quantise and encode every message of one bus (``encode=False``: the carried values
+    only, no payloads; frame transforms then cannot run)."""
+    if not encode and plan.frame_transforms:
+        raise ValueError(f"bus {plan.name}: frame transforms need encoded frames (simulate(frames=True))")
     import cantools
 
     db = cantools.database.load_file(str(DBC_DIR / plan.dbc_file))
@@ -150,7 +153,7 @@ def build_bus(plan: BusPlan, channels: Dict[str, Channel], truth_t: np.ndarray, 
             values[column] = ch.from_raw(_FROM_UNIT[sig.unit or ""](carried))
         payloads = []
         names = [s.name for s in msg.signals]
-        for i in range(n):
+        for i in range(n if encode else 0):
             data = {s: 0 for s in names}
             data.update(mp.constants)
             for sig_name, col in raw_columns.items():

@@ -103,13 +103,11 @@ def _chain():
     """(name, callable(sim_result, log_path, config_path) -> results DataFrame): the full chain,
     candump log -> C++ reader and decoder -> signal supervision -> estimator (tyrefric.replay)."""
     from tyrefric.pipeline import replay
-    from tyrefric.sim.buses import LOG_EPOCH_NS, NS_PER_S
 
     def run(sim, log, cfg):
-        results = replay(str(log), config=str(cfg))
-        # The log's time stamps are absolute; the truth's time starts at the drive's t = 0.
-        results["t"] = results["t"] - LOG_EPOCH_NS / NS_PER_S
-        return results
+        # replay's t is the time since the log's first frame, which the simulator puts at the
+        # drive's t = 0: the truth's time axis.
+        return replay(str(log), config=str(cfg))
 
     return "candump log -> C++ reader/decoder/supervisor -> estimator (tyrefric.replay)", run
 
@@ -177,6 +175,8 @@ def run_demo(out_dir: pathlib.Path, drives: Sequence[str] = DRIVES, *, duration_
                 from tyrefric import plots
 
                 report.figures = plots.drive_figures(drive, sim.sensors, results_main, sim.truth, out_dir / "figures",
+                                                     estimator="brush_effective_trail",
+                                                     config=configs["brush_effective_trail"].name,
                                                      progress=bar.sub((i + 0.8) / n, (i + 1) / n))
             report.seconds = time.monotonic() - start
             reports.append(report)

@@ -31,9 +31,15 @@ class SimResult:
     sensors: pd.DataFrame                   # METHOD.md 1 columns on the output grid
     buses: Dict[str, Tuple[str, List[busmod.MessageStream]]]  # bus -> (interface, frames)
     config: SimConfig = field(repr=False, default=None)  # type: ignore[assignment]
+    # The vehicle's integrated motion (simulate_vehicle's arrays): independent of the sensor noise,
+    # so another seed of the same drive and truth tyre can reuse it (``simulate(record=...)``).
+    record: Optional[Dict[str, np.ndarray]] = field(repr=False, default=None)
+    frames_encoded: bool = True  # False: simulate(frames=False), the streams carry values but no payloads
 
     def write_candump(self, path: Union[str, pathlib.Path]) -> pathlib.Path:
         """The four buses as one candump log (one interface per bus, as in ``[can.buses]``)."""
+        if not self.frames_encoded:
+            raise ValueError("this simulation was run with frames=False: it has no CAN payloads to write")
         busmod.write_candump(path, self.buses)
         return pathlib.Path(path)
 
@@ -210,9 +216,15 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
              channel_transforms: Optional[Dict[str, Sequence[sn.Transform]]] = None,
              frame_transforms: Optional[Dict[str, Sequence[sn.FrameTransform]]] = None,
              geometry: Optional[SteeringGeometryForward] = None,
-             progress: Optional[Callable[[float], None]] = None) -> SimResult:
+             progress: Optional[Callable[[float], None]] = None, frames: bool = True,
+             record: Optional[Dict[str, np.ndarray]] = None) -> SimResult:
     """Simulate one drive. ``channel_transforms`` / ``frame_transforms`` append extra transforms
-    (faults) to a channel (by column) or a bus (by name) after the configured ones."""
+    (faults) to a channel (by column) or a bus (by name) after the configured ones.
+
+    ``frames=False`` skips encoding the CAN payloads (the sensor DataFrame, which holds the values
+    the frames would carry, is the same; no candump log can be written): for large matrices.
+    ``record`` reuses the vehicle motion of an earlier ``SimResult.record`` of the same drive,
+    configuration and duration (only the sensor noise then depends on ``seed``)."""
     if isinstance(scenario, str):
         if scenario not in SCENARIOS:
             raise ValueError(f"unknown scenario {scenario!r}; expected one of {sorted(SCENARIOS)}")
@@ -226,9 +238,15 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
     tyre = make_truth_tyre(config, config.vehicle)
     geometry = geometry or SteeringGeometryForward(config.vehicle_config_path)
 
-    rec = simulate_vehicle(params, config.resistance, config.driver, tyre, scenario.surface, scenario.path,
-                           scenario.speed_kmh / 3.6, duration, config.step_s, config.preroll_s,
-                           ramp=scenario.ramp, progress=progress)
+    if record is not None:
+        expected = int(round(duration / config.step_s)) + 1
+        if record["t"].size != expected:
+            raise ValueError(f"simulate(record=...): the record has {record['t'].size} steps, this drive needs {expected}")
+        rec = record
+    else:
+        rec = simulate_vehicle(params, config.resistance, config.driver, tyre, scenario.surface, scenario.path,
+                               scenario.speed_kmh / 3.6, duration, config.step_s, config.preroll_s,
+                               ramp=scenario.ramp, progress=progress)
     truth = truth_signals(rec, tyre, geometry, params, config.vehicle)
     fz_static = params.mass * GRAVITY * params.cg_to_rear / (2 * params.wheelbase)
     channels = build_channels(config, reset_baseline(geometry, config.vehicle, fz_static))
@@ -239,6 +257,7 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
             raise ValueError(f"channel_transforms: unknown channel {column!r}; expected one of {sorted(channels)}")
         channels[column].physical.extend(extra)
 
+    frames_wanted = bool(frames)
     plans = bus_plans(config)
     names = [p.name for p in plans]
     for bus, extra in (frame_transforms or {}).items():
@@ -247,7 +266,8 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
     frames: Dict[str, Tuple[str, List[busmod.MessageStream]]] = {}
     for plan in plans:
         plan.frame_transforms.extend((frame_transforms or {}).get(plan.name, ()))
-        frames[plan.name] = (plan.interface, busmod.build_bus(plan, channels, truth["t"], truth, duration, rng))
+        frames[plan.name] = (plan.interface, busmod.build_bus(plan, channels, truth["t"], truth, duration, rng,
+                                                              encode=frames_wanted))
 
     # Output grid: from the first instant every channel has been received.
     received: Dict[str, Tuple[np.ndarray, np.ndarray]] = {}
@@ -269,4 +289,5 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
     for w in WHEELS:  # a surface μ is a step: hold, do not interpolate across a lane edge
         idx = np.clip(np.searchsorted(truth["t"], t, side="right") - 1, 0, None)
         truth_df[f"surface_mu_{w}"] = truth[f"surface_mu_{w}"][idx]
-    return SimResult(scenario=scenario, truth=truth_df, sensors=sensor_df, buses=frames, config=config)
+    return SimResult(scenario=scenario, truth=truth_df, sensors=sensor_df, buses=frames, config=config, record=rec,
+                     frames_encoded=frames_wanted)

@@ -13,7 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Dict, Optional
 
-from tyrefric.sim.surface import Ring, SurfaceMap
+import math
+
+from tyrefric.sim.surface import Ring, Sector, SurfaceMap
 from tyrefric.sim.vehicle import CirclePath, SteerRamp
 
 HIGH_MU = 1.0   # thesis: dry asphalt (Nokian circle and Vantaa asphalt lanes), friction potential about 1.0
@@ -73,3 +75,66 @@ SCENARIOS: Dict[str, Scenario] = {
         ramp=SteerRamp(start_s=5.0, rate_rad_s=0.010),
         thesis_events={"fl": 6.0, "fr": 7.5}),
 }
+
+
+# --- Accuracy-scorecard drives (docs/accuracy.md) -----------------------------------------
+# Beyond the thesis' four: steady circles on three surfaces in both directions, the mu-split
+# with the low side on either side, and a change of surface along a circle in both senses.
+# Speeds put the start at about 70 % of the surface's grip (ay = 0.7 mu g on R 40 m), so the
+# trail is informative; the car coasts, so utilisation falls through the record.
+SCORECARD_RADIUS_M = 40.0
+
+
+def _circle_speed_kmh(mu: float, utilisation: float, radius: float = SCORECARD_RADIUS_M) -> float:
+    return 3.6 * math.sqrt(utilisation * mu * 9.80665 * radius)
+
+
+PREROLL_S = 4.0  # the bundled sim config's [integration] preroll_s: the car circles this long before t = 0
+
+
+def _change_surface(first_mu: float, second_mu: float, t_change_s: float, speed_kmh: float,
+                    radius: float = SCORECARD_RADIUS_M) -> SurfaceMap:
+    """Counter-clockwise from polar angle 0 at t = -PREROLL_S (the pre-roll holds the speed): the
+    first surface covers the pre-roll and the first ``t_change_s`` of the record (at the start
+    speed; the car coasts, so the change comes a little later), the second surface the rest."""
+    arc = (speed_kmh / 3.6) * (PREROLL_S + t_change_s) / radius
+    if not arc < 2.0 * math.pi:
+        raise ValueError(f"surface change after {t_change_s} s at {speed_kmh} km/h: more than one lap")
+    patch = Sector((0.0, 0.0), 0.0, arc, first_mu, name="first surface")
+    return SurfaceMap(default_mu=second_mu, patches=(patch,))
+
+
+def _scorecard_scenarios() -> Dict[str, Scenario]:
+    out: Dict[str, Scenario] = {}
+    seed = 100
+    for mu in (0.3, 0.6, 1.0):
+        for direction, sense in ((+1, "ccw"), (-1, "cw")):
+            name = f"circle_mu{int(round(mu * 10)):02d}_{sense}"
+            speed = _circle_speed_kmh(mu, 0.7)
+            out[name] = Scenario(
+                name=name, description=f"steady circle R 40 m, uniform mu {mu}, {sense}, coasting from {speed:.0f} km/h",
+                path=CirclePath((0.0, 0.0), SCORECARD_RADIUS_M, direction), speed_kmh=speed, duration_s=7.0,
+                surface=SurfaceMap.uniform(mu), seed=seed)
+            seed += 1
+    # mu-split along the lane edge at R 35 m (as "mu_split"): counter-clockwise puts the left
+    # (inner) wheels on the asphalt, clockwise puts them outside, on the concrete.
+    for direction, low in ((+1, "right"), (-1, "left")):
+        name = f"mu_split_low_{low}"
+        out[name] = Scenario(
+            name=name, description=f"mu-split cornering, low side {low} (asphalt {HIGH_MU}, concrete {LOW_MU}), R 35 m, 40 km/h",
+            path=CirclePath((0.0, 0.0), 35.0, direction), speed_kmh=40.0, duration_s=6.0,
+            surface=_vantaa_lanes(35.0, 45.0), seed=seed)
+        seed += 1
+    # A change of surface along a circle at 0.3 g (within the low surface's grip).
+    speed = _circle_speed_kmh(1.0, 0.3)
+    for first, second, name in ((LOW_MU, HIGH_MU, "change_low_to_high"), (HIGH_MU, LOW_MU, "change_high_to_low")):
+        out[name] = Scenario(
+            name=name, description=f"circle R 40 m ccw at {speed:.0f} km/h, surface {first} -> {second} after about 3.5 s",
+            path=CirclePath((0.0, 0.0), SCORECARD_RADIUS_M, +1), speed_kmh=speed, duration_s=8.0,
+            surface=_change_surface(first, second, 3.5, speed), seed=seed)
+        seed += 1
+    return out
+
+
+SCORECARD_SCENARIOS: Dict[str, Scenario] = _scorecard_scenarios()
+SCENARIOS.update(SCORECARD_SCENARIOS)

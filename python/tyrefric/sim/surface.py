@@ -57,6 +57,30 @@ class Strip:
         return (lateral >= self.offset_min) & (lateral < self.offset_max)
 
 
+@dataclass(frozen=True)
+class Sector:
+    """Angular sector of a circular track: points whose polar angle about ``centre``, measured
+    counter-clockwise from +x and wrapped to [0, 2 pi), lies in [angle_start, angle_end) [rad].
+    A car on a circle about the same centre crosses its edges with both front wheels at once,
+    which makes a clean change of surface along the path."""
+
+    centre: Tuple[float, float]
+    angle_start: float
+    angle_end: float
+    mu: float
+    name: str = "sector"
+
+    def __post_init__(self) -> None:
+        if not (0.0 <= self.angle_start < self.angle_end <= 2.0 * np.pi):
+            raise ValueError(f"Sector {self.name!r}: expected 0 <= angle_start < angle_end <= 2 pi, got "
+                             f"{self.angle_start}, {self.angle_end}")
+        _check_mu(self.mu, self.name)
+
+    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        angle = np.mod(np.arctan2(y - self.centre[1], x - self.centre[0]), 2.0 * np.pi)
+        return (angle >= self.angle_start) & (angle < self.angle_end)
+
+
 def _check_mu(mu: float, name: str) -> None:
     if not (np.isfinite(mu) and 0.0 < mu <= 2.0):
         raise ValueError(f"surface patch {name!r}: mu = {mu!r}, expected 0 < mu <= 2")

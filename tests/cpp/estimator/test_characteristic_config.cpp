@@ -140,7 +140,8 @@ TEST(CharacteristicConfig, TableErrorsNameTheTableAndTheProblem) {
 }
 
 TEST(CharacteristicConfig, BrushInversionThroughTheConfigIsBitIdenticalToTheClosedForm) {
-  const EstimatorConfig c = load_config(kDefault);
+  EstimatorConfig c = load_config(kDefault);
+  c.estimator.model_error = ModelErrorConfig{};  // sigma from the sensor noise alone, as brush_invert's
   const WheelInversion inversion(c);
   const auto& sd = c.estimator.input_std;
   const tyre::InversionSigma sigma{sd.lateral_force, sd.aligning_moment, sd.wheel_load, sd.half_length};

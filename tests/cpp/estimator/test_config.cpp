@@ -23,7 +23,10 @@ const std::string kDefault = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefri
 const std::string kDbcDir = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric/data/dbc";
 
 // Keys of the bundled file that may be left out (documented as optional in docs/config.md).
-const std::set<std::string> kOptionalKeys = {"tyre.name", "estimator.vertical_load_moment"};
+const std::set<std::string> kOptionalKeys = {
+    "tyre.name", "estimator.vertical_load_moment", "estimator.lateral_force_split", "estimator.mu_max",
+    "estimator.lower_bound_sigmas", "estimator.model_error.lateral_force_relative",
+    "estimator.model_error.trail_relative"};
 
 void collect_leaves(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
   for (const auto& [key, node] : t) {
@@ -72,7 +75,7 @@ TEST(Config, DefaultLoadsWithTheValuesOfTheFile) {
   EXPECT_NEAR(c.wheel_load.loads[2], 450.0 * 9.80665, 1e-9);
   EXPECT_NEAR(c.wheel_load.arm_angles[0], -16 * kDeg, 1e-15);
   EXPECT_NEAR(c.wheel_load.valid_min, 200 * 9.80665, 1e-9);
-  EXPECT_DOUBLE_EQ(c.estimator.fusion.follow_time_s, 1.0);
+  EXPECT_DOUBLE_EQ(c.estimator.fusion.follow_time_s, 0.5);
   EXPECT_FALSE(c.estimator.trail_learner.enabled);
   EXPECT_NEAR(c.estimator.trail_learner.max_slip_angle, 2 * kDeg, 1e-15);
 }

@@ -16,8 +16,17 @@ using namespace tyrefric::estimator;
 
 namespace {
 const std::string kDefault = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric/data/golf_mk5_variant.toml";
+// The thesis' route: axle force split by load (thesis 6.6), sigma from the sensor noise alone.
+// These closed loops build each wheel's Fy with that split, so this is the estimator that must
+// reproduce them exactly; the slip-angle split is tested against an independent truth elsewhere.
+EstimatorConfig thesis_route(EstimatorConfig c) {
+  c.estimator.lateral_force_split = LateralForceSplitMode::load;
+  c.estimator.model_error = ModelErrorConfig{};
+  return c;
+}
+
 const EstimatorConfig& default_config() {
-  static const EstimatorConfig c = load_config(kDefault);
+  static const EstimatorConfig c = thesis_route(load_config(kDefault));
   return c;
 }
 constexpr double kDt = 0.01;  // 100 Hz

@@ -20,8 +20,20 @@ namespace {
 constexpr double kDt = 0.01;
 const std::string kDefault = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric/data/golf_mk5_variant.toml";
 
+// The thesis' route: axle force split by load (thesis 6.6), sigma from the sensor noise alone.
+// These closed loops build each wheel's Fy with that split, so this is the estimator that must
+// reproduce them exactly; the slip-angle split is tested against an independent truth elsewhere.
+EstimatorConfig thesis_route(EstimatorConfig c) {
+  c.estimator.lateral_force_split = LateralForceSplitMode::load;
+  c.estimator.model_error = ModelErrorConfig{};
+  // These tests are about the monitors' fault flags on a brush-consistent drive at u ~ 0.37, where
+  // the brush route knows mu only to sigma ~ 0.1: judge validity by faults with a wider sigma limit.
+  c.estimator.monitors.max_valid_std = 0.3;
+  return c;
+}
+
 const EstimatorConfig& config() {
-  static const EstimatorConfig c = load_config(kDefault);
+  static const EstimatorConfig c = thesis_route(load_config(kDefault));
   return c;
 }
 

@@ -37,6 +37,9 @@ struct TyreConfig {
   tyre::HalfLengthSource half_length_source = tyre::HalfLengthSource::footprint;
   tyre::LoadCurve footprint;                   // half length a(Fz) [m]
   std::optional<tyre::LoadCurve> zero_slip_trail;  // t0(Fz) [m], for effective_trail
+  // C(Fz) [N/rad]: [tyre.cornering_stiffness], required for estimator.lateral_force_split =
+  // "slip_angle" (vehicle/lateral_force_split.hpp); written by `tyrefric calibrate characteristic`.
+  std::optional<tyre::LoadCurve> cornering_stiffness;
   CharacteristicKind characteristic = CharacteristicKind::brush;
   // kind = "table" only: where the table came from (free text) and the table itself, already
   // validated by tyre::TyreCharacteristic::table() with required loads = the wheel-load sensor's
@@ -99,6 +102,16 @@ struct TrailLearnerConfig {
   double trail_min = 0.0, trail_max = 0.0;  // accepted t0 [m]
 };
 
+// How the front axle's lateral force is shared between the wheels (docs/method.md 2).
+enum class LateralForceSplitMode { load, slip_angle };
+
+// Model errors added to the per-sample sigma (docs/method.md 6, "Honest sigma"): the parts of
+// the error that do not shrink with averaging and that the sensor noise does not cover.
+struct ModelErrorConfig {
+  double lateral_force_relative = 0.0;  // per-wheel Fy (the axle split) [-, of |Fy|]
+  double trail_relative = 0.0;          // the characteristic's trail (calibration, wear) [-, of |Mz|]
+};
+
 struct TuningConfig {
   double min_speed = 5.0;               // [m/s]
   double adhesion_min = 0.05;           // lambda below: full sliding
@@ -108,7 +121,11 @@ struct TuningConfig {
   double yaw_acceleration_cutoff_hz = 5.0;
   double signal_timeout_s = 0.1;        // [s]
   bool vertical_load_moment = false;    // include the Fz "jacking" moment at C (beyond the thesis)
+  LateralForceSplitMode lateral_force_split = LateralForceSplitMode::load;
+  double mu_max = 1.6;                  // a fused value above this is physically impossible: never valid [-]
+  double lower_bound_sigmas = 2.0;      // mu_potential_lower = mu_used - k sigma(mu_used) [-]
   InputStd input_std;
+  ModelErrorConfig model_error;
   FusionConfig fusion;
   TrailLearnerConfig trail_learner;
   monitors::MonitorsConfig monitors;    // [estimator.monitors] plausibility monitors (docs/monitors.md)

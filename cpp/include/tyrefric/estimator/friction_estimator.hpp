@@ -75,6 +75,9 @@ struct WheelState {
   double mu_potential_std = 0.0;          // fused sigma [-]
   double time_since_update = 0.0;         // since the fused estimate last took a sample [s]
   double mu_available = 0.0;              // fused mu_potential - mu_used [-]
+  double mu_potential_lower = 0.0;        // this sample's lower bound on mu: mu_used - k sigma, >= 0 [-]
+  double slip_angle = 0.0;                // this wheel's own slip angle alpha_i [rad]
+  double lateral_force_share = 0.0;       // Fy_i / Fy_F used for this wheel [-]
   double caster = 0.0;                    // [rad]
   double kingpin = 0.0;                   // [rad]
   double tie_rod_lever_arm = 0.0;         // [m]
@@ -142,6 +145,9 @@ class FrictionEstimator {
   double t_last_ = 0.0;
   bool started_ = false;
   double slip_front_ = 0.0;  // this sample's alpha_F, for the learner [rad]
+  double slip_wheel_[2] = {0.0, 0.0};  // this sample's alpha_fl, alpha_fr [rad]
+  double share_[2] = {0.5, 0.5};       // this sample's Fy_i / Fy_F [-]
+  bool trusted_[2] = {false, false};   // each wheel's last fused estimate was valid
   double delta_ = 0.0;       // this sample's wheel steer angle [rad]
 };
 

@@ -6,7 +6,9 @@
 //  - a gain floor: the variance is kept at or above the level whose gain is that of a
 //    first-order follower with time constant follow_time_s/3 (95 % of a step in follow_time_s);
 //  - reacquisition: if every sample has been gated out for follow_time_s/2, the estimate
-//    restarts at the mean of the gated samples (a jump larger than the gate).
+//    restarts at the mean of the gated samples (a jump larger than the gate);
+//  - a model-error floor: averaging removes noise, not a wrong characteristic, so the reported
+//    sigma is sqrt(variance + m^2) with m the recent samples' model-error sigma.
 // Through unobservable stretches it holds its value while its variance grows.
 #include "tyrefric/estimator/config.hpp"
 
@@ -18,8 +20,15 @@ class FrictionFusion {
  public:
   explicit FrictionFusion(const FusionConfig& config) noexcept;
 
-  // Advances time by dt [s] (>= 0); with a measurement (mu, sigma > 0) also updates.
-  FusionOutcome step(double dt, bool has_measurement, double mu, double sigma) noexcept;
+  // Advances time by dt [s] (>= 0); with a measurement (mu, sigma > 0) also updates. `model_sigma`
+  // (<= sigma) is the part of sigma that is correlated from sample to sample (model error): it
+  // does not average out, so std() never falls below its recent level (docs/method.md 6).
+  FusionOutcome step(double dt, bool has_measurement, double mu, double sigma, double model_sigma = 0.0) noexcept;
+
+  // mu can never be below what the tyre is using: lifts the estimate to a lower bound (a sample's
+  // mu_used - k sigma) when it has fallen under it, e.g. after a change from low to high mu
+  // while the trail is not informative (docs/method.md 6, "Bounds").
+  void raise_to(double lower_bound) noexcept;
 
   double mean() const noexcept { return mean_; }
   double std() const noexcept;
@@ -29,6 +38,7 @@ class FrictionFusion {
  private:
   FusionConfig config_;
   double mean_, variance_, time_since_update_ = 0.0;
+  double model_std_ = 0.0;  // floor: the recent accepted samples' model-error sigma
   double gated_time_ = 0.0, gated_sum_ = 0.0, gated_weight_ = 0.0;
 };
 

@@ -5,7 +5,9 @@
 // is [tyre.characteristic]: the closed-form brush (thesis, default; tyre/brush) or a calibrated
 // table T(u; Fz[, mu]) (tyre/characteristic, docs/characteristic.md). For the table,
 // adhesion_fraction is the brush-equivalent lambda = (1 - u)^(1/3) and both routes report
-// |Fy|/(u Fz).
+// |Fy|/(u Fz). The per-sample sigma carries the sensor noise (estimator.input_std) and the model
+// errors (estimator.model_error: the axle split's relative Fy error, the characteristic's relative
+// trail error), so that it covers what averaging cannot remove (docs/method.md 6).
 #include <cstdint>
 
 #include "tyrefric/estimator/config.hpp"
@@ -20,8 +22,10 @@ struct WheelInversionResult {
   double mu_potential_mz = 0.0;    // Mz route (thesis "01"); 0 where invalid
   double mu_potential_fy = 0.0;    // Fy route (thesis "02"); 0 where not observable
   double mu_potential = 0.0;       // the value handed to the fusion
-  double mu_potential_std = 0.0;   // its first-order sigma
+  double mu_potential_std = 0.0;   // its first-order sigma (sensor noise and model error)
+  double mu_potential_model_std = 0.0;  // the model-error part alone: correlated, it does not average out
   double mu_used = 0.0;            // |Fy|/Fz
+  double mu_used_std = 0.0;        // its sigma, with the lateral-force model error [-]
   std::uint32_t flags = 0;         // Flag bits of this step
   bool observable = false;         // mu_potential carries information
 };
@@ -34,6 +38,7 @@ class WheelInversion {
  private:
   double adhesion_min_, adhesion_max_, min_lateral_force_, min_mu_used_;
   InputStd sigma_;
+  ModelErrorConfig model_error_;
   tyre::TyreCharacteristic characteristic_;  // built (and its table validated) at construction
 };
 

@@ -14,7 +14,7 @@
 
 namespace tyrefric::pipeline {
 
-inline constexpr std::size_t kFloatColumnCount = 56;
+inline constexpr std::size_t kFloatColumnCount = 62;
 inline constexpr std::size_t kFlagColumnCount = 3;  // flags_fl, flags_fr, vehicle_flags
 // Column i of the estimate (0..kFloatColumnCount+kFlagColumnCount-1).
 const char* estimate_column_name(std::size_t i) noexcept;

@@ -1,0 +1,528 @@
+"""The accuracy scorecard (``tyrefric accuracy``): how right is the estimate, and how honest?
+
+A matrix of simulated drives is run through the estimator and judged against the truth:
+
+* **truth tyres**: Magic Formula property files that were not tuned towards the estimator
+  (by default every ``.tir`` under ``tests/data/tyres/``), each also *worn* (cornering
+  stiffness -12 %, peak trail +15 %, residual torque +20 %) and then driven with the
+  configurations calibrated on the unworn tyre: calibration mismatch, as on a real car;
+* **drives**: the thesis' four plus the scorecard drives of ``tyrefric.sim.scenarios``
+  (steady circles at mu 0.3, 0.6, 1.0 both ways, mu-split low left and right, a change of
+  surface in both senses), each with several sensor-noise seeds;
+* **configurations**: the bundled default, the thesis' brush with the footprint a, the brush
+  with a_eff = 3 t0 of the truth tyre, and the characteristic calibrated with ``tyrefric
+  calibrate characteristic`` on the truth tyre's own ``.tir`` (the user's normal workflow).
+
+Validity is the estimator's own: a sample counts as an estimate exactly when its
+``estimate_invalid`` bit is clear (``tyrefric.evaluation.valid_mask``). Metrics are over
+the samples after the first ``SKIP_S`` seconds whose true utilisation u = |Fy|/(mu Fz) is
+at least ``MIN_UTILISATION`` (where the tyre is excited enough for an estimate to be
+asked for): coverage, median / 95th percentile / worst |error| while valid, the share of
+valid samples more than ``WRONG_THRESHOLD`` off ("confidently wrong"), the share inside
+2 sigma, and the time to follow each surface change to within ``FOLLOW_TOLERANCE``.
+
+The estimator runs on the simulated sensor streams (the values the CAN frames carry:
+latency, noise, quantisation, charge-amplifier drift), not through the CAN reader, so the
+matrix fits in minutes; the demo and the tests cover the CAN chain.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as futures
+import dataclasses
+import hashlib
+import math
+import multiprocessing
+import os
+import pathlib
+import re
+import time
+from dataclasses import dataclass
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+
+import numpy as np
+import pandas as pd
+
+from tyrefric import evaluation
+
+SKIP_S = 2.0             # settling time excluded from the metrics [s]
+MIN_UTILISATION = 0.3    # samples with true u below this are not scored [-]
+WRONG_THRESHOLD = 0.15   # |error| above this while valid is "confidently wrong" [-]
+FOLLOW_TOLERANCE = 0.1   # a surface change is followed once the valid estimate is this close [-]
+FOLLOW_HOLD_S = 0.2      # ... and stays so for this long [s]
+
+#: Wear applied to a truth tyre after calibration: property-file scaling factors multiplied in.
+WEAR_SCALING = {"LKY": 0.88, "LTR": 1.15, "LRES": 1.20}
+
+THESIS_DRIVES = ("steady_high_mu", "steady_low_mu", "mu_split", "ramp_high_to_low")
+CONFIGS = ("default", "brush_footprint", "brush_effective_trail", "calibrated")
+SEEDS = (1, 2, 3)
+
+
+def all_drives() -> Tuple[str, ...]:
+    from tyrefric.sim.scenarios import SCORECARD_SCENARIOS
+
+    return THESIS_DRIVES + tuple(SCORECARD_SCENARIOS)
+
+
+#: The reduced matrix of the test suite (one seed, fewer drives).
+REDUCED_DRIVES = ("mu_split_low_left", "circle_mu03_ccw", "change_low_to_high")
+
+
+def default_tyre_dir() -> pathlib.Path:
+    """``tests/data/tyres`` of the source tree this package was installed from, or of the working
+    directory (the scorecard is a development tool run from a checkout)."""
+    for base in (pathlib.Path.cwd(), pathlib.Path(__file__).resolve().parents[2]):
+        candidate = base / "tests" / "data" / "tyres"
+        if candidate.is_dir():
+            return candidate
+    raise ValueError("no truth tyres: tests/data/tyres not found under the working directory; "
+                     "run from a tyrefric checkout or pass --tyres FILE.tir ...")
+
+
+# --- Truth tyres --------------------------------------------------------------------------
+
+def scaled_property_text(text: str, factors: Dict[str, float]) -> str:
+    """Property-file text with each [SCALING_COEFFICIENTS] factor multiplied by ``factors[name]``
+    (a factor the file does not have is 1 and is added)."""
+    for key, factor in factors.items():
+        pattern = re.compile(rf"^(\s*{key}\s*=\s*)([^\s$!]+)(.*)$", re.MULTILINE | re.IGNORECASE)
+        match = pattern.search(text)
+        if match:
+            value = float(match.group(2).strip("'\"")) * factor
+            text = text[:match.start()] + f"{match.group(1)}{value!r}{match.group(3)}" + text[match.end():]
+        elif re.search(r"^\[SCALING_COEFFICIENTS\]", text, re.MULTILINE | re.IGNORECASE):
+            text = re.sub(r"^(\[SCALING_COEFFICIENTS\].*)$", rf"\1\n{key:<25}= {factor!r}", text, count=1,
+                          flags=re.MULTILINE | re.IGNORECASE)
+        else:
+            text += f"\n[SCALING_COEFFICIENTS]\n{key:<25}= {factor!r}\n"
+    return text
+
+
+@dataclass(frozen=True)
+class TruthTyre:
+    name: str                     # file stem, plus "_worn"
+    property_file: pathlib.Path   # the file the simulator reads
+    calibration_file: pathlib.Path  # the unworn file the configurations are calibrated on
+    worn: bool
+
+
+def truth_tyres(files: Sequence[pathlib.Path], work_dir: pathlib.Path) -> List[TruthTyre]:
+    """Each file as it is, and its worn variant (written into ``work_dir``)."""
+    out = []
+    work_dir.mkdir(parents=True, exist_ok=True)
+    for f in files:
+        f = pathlib.Path(f)
+        if not f.is_file():
+            raise ValueError(f"truth tyre {f}: file not found")
+        out.append(TruthTyre(f.stem, f, f, False))
+        worn = work_dir / f"{f.stem}_worn.tir"
+        text = scaled_property_text(f.read_text(encoding="latin-1"), WEAR_SCALING)
+        worn.write_text(f"$ {f.name} worn for the accuracy scorecard: scaling factors x {WEAR_SCALING}\n" + text,
+                        encoding="latin-1")
+        out.append(TruthTyre(f"{f.stem}_worn", worn, f, True))
+    return out
+
+
+#: Integration step of the scorecard's simulations [s]: 2 ms instead of the config's 1 ms halves
+#: the cost of the matrix; Heun at 2 ms is far inside the vehicle's and the driver's time scales
+#: (the yaw mode settles in about 0.3 s).
+STEP_S = 0.002
+
+
+def sim_config_for(tyre_file: pathlib.Path):
+    """The bundled simulation config with ``tyre_file`` as its truth tyre, unscaled."""
+    from tyrefric.sim.config import load_sim_config
+
+    config = load_sim_config()
+    truth = dataclasses.replace(config.truth_tyre, model="magic_formula", property_file=pathlib.Path(tyre_file),
+                                trail_scaling=1.0, residual_torque_scaling=1.0)
+    return dataclasses.replace(config, truth_tyre=truth, step_s=STEP_S)
+
+
+# --- Configurations -----------------------------------------------------------------------
+
+def _write_toml(path: pathlib.Path, header: str, document) -> pathlib.Path:
+    import tomlkit
+
+    path.write_text(header + tomlkit.dumps(document), encoding="utf-8")
+    return path
+
+
+def estimator_configs(tyre_file: pathlib.Path, out_dir: pathlib.Path) -> Dict[str, pathlib.Path]:
+    """The four configurations of the matrix for one (unworn) truth tyre."""
+    import tomlkit
+
+    from tyrefric.cli import main as cli_main
+    from tyrefric.config import default_config_path
+    from tyrefric.sim.demo import zero_slip_trail_table
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    base = default_config_path()
+    configs = {"default": base}
+
+    brush = tomlkit.parse(base.read_text(encoding="utf-8"))
+    brush["tyre"]["half_length_source"] = "footprint"
+    brush["tyre"]["characteristic"] = {"kind": "brush"}
+    configs["brush_footprint"] = _write_toml(
+        out_dir / "brush_footprint.toml", "# scorecard: the thesis' brush inversion with the footprint a\n", brush)
+
+    effective = tomlkit.parse(base.read_text(encoding="utf-8"))
+    effective["tyre"]["half_length_source"] = "effective_trail"
+    effective["tyre"]["characteristic"] = {"kind": "brush"}
+    effective["tyre"]["zero_slip_trail"] = {"model": "table", **zero_slip_trail_table(sim_config_for(tyre_file))}
+    configs["brush_effective_trail"] = _write_toml(
+        out_dir / "brush_effective_trail.toml",
+        f"# scorecard: the brush with a_eff = 3 t0(Fz) of {tyre_file.name} (apparent trail at 1 deg)\n", effective)
+
+    calibrated = out_dir / "calibrated.toml"
+    if calibrated.exists():
+        calibrated.unlink()
+    # The user's workflow, literally: the command line's calibration of the truth tyre's own file.
+    args = ["calibrate", "characteristic", str(tyre_file), "--config", str(base), "-o", str(calibrated)]
+    args += ["--loads", "1900,3000,4000,5000,6000,7000"]  # MERGE-TODO: drop once the default grid covers the config
+    import contextlib
+    import io
+
+    log = io.StringIO()
+    with contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
+        code = cli_main(args)
+    if code != 0 or not calibrated.is_file():
+        raise ValueError(f"'tyrefric {' '.join(args)}' failed (exit {code}): {log.getvalue().strip()[-500:]}")
+    configs["calibrated"] = calibrated
+    return configs
+
+
+# --- One job: a truth tyre on a drive with one noise seed, through every configuration ------
+
+@dataclass(frozen=True)
+class Job:
+    tyre: TruthTyre
+    drive: str
+    seeds: Tuple[int, ...]
+    configs: Dict[str, str]
+    keep_series: Tuple[int, ...] = ()  # seeds whose per-sample series are returned (figures)
+
+
+def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, object]:
+    """The scorecard metrics of one wheel (see the module doc)."""
+    t = results["t"].to_numpy(dtype=float)
+    est = evaluation.column(results, "mu_potential", wheel)
+    std = evaluation.column(results, "mu_potential_std", wheel)
+    valid = evaluation.valid_mask(results, wheel)
+    mu_true = evaluation.truth_at(truth, t, "mu", wheel)
+    util = evaluation.truth_at(truth, t, "utilisation", wheel)
+    settled = t >= t[0] + SKIP_S
+    scored = settled & (util >= MIN_UTILISATION)
+    ok = scored & valid
+    err = np.abs(est - mu_true)[ok]
+    err_any_u = np.abs(est - mu_true)[settled & valid]
+    nan = float("nan")
+    changes = evaluation.surface_changes(truth, wheel)
+    ends = changes[1:] + [float(t[-1])]
+    follow = [evaluation.detection_delay(t, est, valid, mu_true, c, tolerance=FOLLOW_TOLERANCE,
+                                         hold_s=FOLLOW_HOLD_S, t_end=e) for c, e in zip(changes, ends)]
+    n = int(scored.sum())
+    k = int(ok.sum())
+    return {
+        "wheel": wheel, "samples": n, "valid_samples": k,
+        "coverage": k / n if n else nan,
+        "median_abs_error": float(np.median(err)) if k else nan,
+        "p95_abs_error": float(np.percentile(err, 95)) if k else nan,
+        "max_abs_error": float(err.max()) if k else nan,
+        "max_abs_error_any_u": float(err_any_u.max()) if err_any_u.size else nan,
+        "wrong_samples": int((err > WRONG_THRESHOLD).sum()),
+        "confidently_wrong": float((err > WRONG_THRESHOLD).mean()) if k else nan,
+        "within_2sigma": float((err < 2.0 * std[ok]).mean()) if k else nan,
+        "mu_true_mean": float(mu_true[scored].mean()) if n else nan,
+        "follow_s": " ".join("never" if not math.isfinite(d) else f"{d:.2f}" for d in follow) or "-",
+        "follow_worst_s": (max((d if math.isfinite(d) else math.inf) for d in follow) if follow else nan),
+    }
+
+
+def run_job(job: Job) -> Tuple[List[Dict[str, object]], Dict[Tuple[str, int, str], pd.DataFrame]]:
+    import tyrefric
+    from tyrefric.sim.run import simulate
+
+    sim_config = sim_config_for(job.tyre.property_file)
+    estimators = {label: tyrefric.Estimator(tyrefric.load_config(path)) for label, path in job.configs.items()}
+    rows: List[Dict[str, object]] = []
+    series: Dict[Tuple[str, int, str], pd.DataFrame] = {}
+    record = None
+    for seed in job.seeds:
+        sim = simulate(job.drive, sim_config, seed=seed, frames=False, record=record)
+        record = sim.record  # the vehicle's motion does not depend on the sensor noise: simulate it once
+        for label, est in estimators.items():
+            est.reset()
+            results = est.run(sim.sensors)
+            for wheel in evaluation.WHEELS:
+                rows.append({"tyre": job.tyre.name, "worn": job.tyre.worn, "drive": job.drive, "seed": seed,
+                             "config": label, **score(results, sim.truth, wheel)})
+            if seed in job.keep_series:
+                keep = ["t"] + [f"{c}_{w}" for c in ("mu_potential", "mu_potential_std", "mu_used", "flags")
+                                for w in evaluation.WHEELS]
+                frame = results[keep].copy()
+                for w in evaluation.WHEELS:
+                    frame[f"mu_true_{w}"] = evaluation.truth_at(sim.truth, frame["t"].to_numpy(), "mu", w)
+                series[(job.drive, seed, label)] = frame
+    return rows, series
+
+
+# --- The matrix ---------------------------------------------------------------------------
+
+@dataclass
+class Scorecard:
+    rows: pd.DataFrame                      # one row per tyre, drive, seed, config, wheel
+    series: Dict[Tuple[str, str, int, str], pd.DataFrame]  # (tyre, drive, seed, config) -> samples
+    tyres: List[TruthTyre]
+    drives: Tuple[str, ...]
+    seeds: Tuple[int, ...]
+    seconds: float = 0.0
+
+    def summary(self) -> pd.DataFrame:
+        return summarise(self.rows, ["config", "worn"])
+
+    def by_tyre(self) -> pd.DataFrame:
+        return summarise(self.rows, ["config", "tyre"])
+
+
+def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
+    """One line per group: mean coverage, median of medians, worst p95, worst valid error,
+    pooled confidently-wrong share, pooled share inside 2 sigma, worst follow time."""
+    out = []
+    for key, g in rows.groupby(list(by), sort=False):
+        key = key if isinstance(key, tuple) else (key,)
+        scored = g[g["samples"] > 0]
+        valid = int(scored["valid_samples"].sum())
+        wrong = int(scored["wrong_samples"].sum())
+        inside = float((scored["within_2sigma"].fillna(0.0) * scored["valid_samples"]).sum())
+        follow = scored["follow_worst_s"].dropna()
+        out.append({
+            **dict(zip(by, key)),
+            "coverage": float(scored["coverage"].mean()) if len(scored) else float("nan"),
+            "median_of_medians": float(scored["median_abs_error"].median()),
+            "worst_p95": float(scored["p95_abs_error"].max()),
+            "worst_valid_error": float(scored["max_abs_error"].max()),
+            "worst_valid_error_any_u": float(g["max_abs_error_any_u"].max()),
+            "confidently_wrong": wrong / valid if valid else float("nan"),
+            "within_2sigma": inside / valid if valid else float("nan"),
+            "worst_follow_s": float(follow.max()) if len(follow) else float("nan"),  # inf: never followed
+            "valid_samples": valid,
+        })
+    return pd.DataFrame(out)
+
+
+def run(tyre_files: Sequence[pathlib.Path], work_dir: pathlib.Path, *, drives: Optional[Sequence[str]] = None,
+        seeds: Sequence[int] = SEEDS, configs: Sequence[str] = CONFIGS, workers: Optional[int] = None,
+        series_drives: Sequence[str] = ("change_low_to_high", "mu_split_low_left"),
+        progress=None) -> Scorecard:
+    """Run the matrix; ``work_dir`` receives the worn tyres and the configurations."""
+    start = time.monotonic()
+    drives = tuple(drives) if drives is not None else all_drives()
+    from tyrefric.sim.scenarios import SCENARIOS
+
+    unknown = [d for d in drives if d not in SCENARIOS]
+    if unknown:
+        raise ValueError(f"unknown drive(s) {', '.join(unknown)}; expected some of {', '.join(sorted(SCENARIOS))}")
+    bad = [c for c in configs if c not in CONFIGS]
+    if bad:
+        raise ValueError(f"unknown configuration(s) {', '.join(bad)}; expected some of {', '.join(CONFIGS)}")
+    tyres = truth_tyres(tyre_files, work_dir / "tyres")
+    config_paths: Dict[pathlib.Path, Dict[str, str]] = {}
+    for tyre in tyres:
+        if tyre.calibration_file not in config_paths:
+            paths = estimator_configs(tyre.calibration_file, work_dir / "configs" / tyre.calibration_file.stem)
+            config_paths[tyre.calibration_file] = {k: str(v) for k, v in paths.items() if k in configs}
+    jobs = [Job(t, d, tuple(seeds), config_paths[t.calibration_file],
+                keep_series=(seeds[0],) if d in series_drives else ()) for t in tyres for d in drives]
+    workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
+    rows: List[Dict[str, object]] = []
+    series: Dict[Tuple[str, str, int, str], pd.DataFrame] = {}
+    done = 0
+    if workers == 1:
+        results_iter: Iterable = (run_job(j) for j in jobs)
+        pool = None
+    else:
+        pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork"))
+        results_iter = pool.map(run_job, jobs)
+    try:
+        for job, (job_rows, job_series) in zip(jobs, results_iter):
+            rows.extend(job_rows)
+            for (drive, seed, label), frame in job_series.items():
+                series[(job.tyre.name, drive, seed, label)] = frame
+            done += 1
+            if progress is not None:
+                progress(done / len(jobs))
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    frame = pd.DataFrame(rows)
+    return Scorecard(frame, series, tyres, drives, tuple(seeds), time.monotonic() - start)
+
+
+# --- Report -------------------------------------------------------------------------------
+
+def _fmt(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return "worn" if v else "as calibrated"
+    if isinstance(v, (float, np.floating)):
+        if math.isinf(float(v)):
+            return "never"
+        return "-" if not math.isfinite(float(v)) else f"{float(v):.3f}"
+    return str(v)
+
+
+def markdown_table(frame: pd.DataFrame) -> str:
+    cols = list(frame.columns)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for row in frame.itertuples(index=False):
+        lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
+    return "\n".join(lines)
+
+
+def figures(card: Scorecard, out_dir: pathlib.Path) -> List[pathlib.Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from tyrefric.plots import shade_invalid
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    rows = card.rows[card.rows["samples"] > 0]
+    # 1. Coverage against median error, one marker per drive/wheel/seed, per configuration.
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    for ax, worn in zip(axes, (False, True)):
+        sub = rows[rows["worn"] == worn]
+        for label in CONFIGS:
+            s = sub[sub["config"] == label]
+            if len(s):
+                ax.scatter(s["coverage"], s["max_abs_error"].fillna(-0.05), s=12, alpha=0.6, label=label)
+        ax.axhline(WRONG_THRESHOLD, color="k", linewidth=0.8, linestyle="--")
+        ax.set_xlabel("coverage (valid share of scored samples) [-]")
+        ax.set_title("worn truth tyre (calibrated unworn)" if worn else "truth tyre as calibrated")
+        ax.set_xlim(-0.02, 1.02)
+    axes[0].set_ylabel("worst |mu_potential - mu| while valid [-]\n(-0.05: no valid sample)")
+    axes[0].legend(loc="upper left", fontsize=8)
+    fig.suptitle("accuracy scorecard: every drive, wheel and seed (dashed: 'confidently wrong' threshold)")
+    fig.tight_layout()
+    paths.append(out_dir / "coverage_vs_error.png")
+    fig.savefig(paths[-1], dpi=90)
+    plt.close(fig)
+    # 2. Time series of the kept drives: truth, estimate, invalid stretches, per configuration.
+    keys = sorted({(k[0], k[1], k[2]) for k in card.series})
+    for tyre, drive, seed in keys:
+        if tyre.endswith("_worn"):
+            continue
+        labels = [c for c in CONFIGS if (tyre, drive, seed, c) in card.series]
+        fig, axes = plt.subplots(len(labels), 2, figsize=(11, 2.3 * len(labels)), sharex=True, squeeze=False)
+        for i, label in enumerate(labels):
+            frame = card.series[(tyre, drive, seed, label)]
+            t = frame["t"].to_numpy()
+            for j, w in enumerate(evaluation.WHEELS):
+                ax = axes[i, j]
+                valid = evaluation.valid_mask(frame, w)
+                shade_invalid(ax, t, valid)
+                mu = frame[f"mu_potential_{w}"].to_numpy()
+                ax.plot(t, np.where(valid, mu, np.nan), color="tab:blue", label="mu_potential (valid)")
+                ax.plot(t, np.where(valid, np.nan, mu), color="tab:blue", alpha=0.3, linewidth=0.8,
+                        label="mu_potential (estimate_invalid)")
+                ax.plot(t, frame[f"mu_true_{w}"], color="k", label="true mu")
+                ax.plot(t, frame[f"mu_used_{w}"], color="tab:green", linestyle=":", label="mu_used")
+                ax.set_ylabel(f"{label}\n{w.upper()} mu [-]", fontsize=8)
+                top = np.nanmax(np.concatenate([mu, frame[f"mu_true_{w}"].to_numpy()]))
+                ax.set_ylim(0.0, max(1.2, 1.05 * float(top)))
+        axes[0, 0].legend(fontsize=7, loc="lower left")
+        for ax in axes[-1]:
+            ax.set_xlabel("t [s]")
+        fig.suptitle(f"{drive}, truth tyre {tyre}, seed {seed} (grey: estimate_invalid)")
+        fig.tight_layout()
+        paths.append(out_dir / f"series_{tyre}_{drive}.png")
+        fig.savefig(paths[-1], dpi=80)
+        plt.close(fig)
+    return paths
+
+
+def report(card: Scorecard, command: str, figure_paths: Sequence[pathlib.Path], doc_dir: pathlib.Path) -> str:
+    from tyrefric.sim.scenarios import SCENARIOS
+
+    tyre_lines = "\n".join(f"- `{t.property_file.name}`" + (" (worn: " + ", ".join(f"{k} x {v}" for k, v in
+                                                                                  WEAR_SCALING.items()) + ")"
+                                                             if t.worn else "") for t in card.tyres)
+    drive_lines = "\n".join(f"- `{d}`: {SCENARIOS[d].description}" for d in card.drives)
+    summary = card.summary()
+    per_tyre = card.by_tyre()
+    worst = card.rows[card.rows["valid_samples"] > 0].sort_values("max_abs_error", ascending=False).head(12)
+    worst = worst[["tyre", "drive", "seed", "config", "wheel", "coverage", "median_abs_error", "max_abs_error",
+                   "confidently_wrong", "follow_s"]]
+    changes = card.rows[card.rows["follow_s"] != "-"][["tyre", "drive", "seed", "config", "wheel", "follow_s"]]
+    figs = "\n".join(f"![{p.stem}]({p.relative_to(doc_dir).as_posix()})" for p in figure_paths)
+    return f"""# Accuracy scorecard
+
+Generated by `{command}` (do not edit by hand: rerun it). Every number below comes from
+that run; a rerun gives the same numbers (fixed seeds).
+
+Judged only through the estimator's own validity: a sample counts as an estimate exactly
+when `estimate_invalid` is clear. Scored samples: after the first {SKIP_S:g} s, with true
+utilisation u = |Fy|/(mu Fz) >= {MIN_UTILISATION:g}. "Confidently wrong": valid and more than
+{WRONG_THRESHOLD:g} off. Follow time: from a surface change until the valid estimate is within
+{FOLLOW_TOLERANCE:g} of the new mu and stays so for {FOLLOW_HOLD_S:g} s ("never" if not before the
+record ends or the next change). `worst_valid_error_any_u` is the worst valid error over all
+samples after {SKIP_S:g} s whatever the utilisation: what a user sees at low excitation, which the
+u >= {MIN_UTILISATION:g} metrics leave out. The estimator runs on the simulated sensor streams (the
+values the CAN frames carry); see `python/tyrefric/accuracy.py`.
+
+Truth tyres (Magic Formula; the worn ones are driven with the configurations calibrated on the unworn file):
+
+{tyre_lines}
+
+Drives ({len(card.drives)}; seeds {", ".join(map(str, card.seeds))}):
+
+{drive_lines}
+
+Configurations: `default` = the bundled `golf_mk5_variant.toml` as shipped; `brush_footprint` =
+the thesis' brush inversion with the footprint half length; `brush_effective_trail` = the brush
+with a_eff = 3 t0(Fz) of the truth tyre; `calibrated` = `tyrefric calibrate characteristic
+<truth tyre .tir> --config <default>`.
+
+## Summary per configuration
+
+{markdown_table(summary)}
+
+## Per truth tyre
+
+{markdown_table(per_tyre)}
+
+## The twelve worst valid errors
+
+{markdown_table(worst)}
+
+## Surface changes
+
+{markdown_table(changes)}
+
+## Figures
+
+{figs}
+"""
+
+
+def write_outputs(card: Scorecard, markdown: pathlib.Path, csv: pathlib.Path, command: str) -> List[pathlib.Path]:
+    """docs/accuracy.md, its CSV and figures, each written whole (temporary file + rename)."""
+    figure_dir = markdown.parent / (markdown.stem + "_figures")
+    paths = figures(card, figure_dir)
+    text = report(card, command, paths, markdown.parent)
+    tmp = markdown.with_name(markdown.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, markdown)
+    tmp = csv.with_name(csv.name + ".tmp")
+    card.rows.to_csv(tmp, index=False, float_format="%.6g")
+    os.replace(tmp, csv)
+    return [markdown, csv, *paths]
+
+
+def digest(card: Scorecard) -> str:
+    """A short hash of the metric rows (two runs of the same matrix must agree)."""
+    text = card.rows.to_csv(index=False, float_format="%.6g")
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
