@@ -132,6 +132,76 @@ def _plot_replay(results, path) -> None:
     plt.close(fig)
 
 
+# ---- fleet: batch on a Dask cluster, fleet report, friction map (issue 17, docs/fleet.md) ----
+
+def _cmd_batch(args: argparse.Namespace) -> int:
+    try:
+        import distributed  # noqa: F401
+    except ModuleNotFoundError:
+        raise ValueError("needs dask and distributed (pip install 'tyrefric[fleet]')") from None
+    from tyrefric import batch
+
+    summary = batch.run(args.logs, args.config, args.output, scheduler=args.scheduler, workers=args.workers,
+                        processes=not args.threads, force=args.force,
+                        position=None if args.no_position else batch.PositionSource(),
+                        car_pattern=args.car_pattern)
+    print(f"batch: {summary.text()}")
+    if summary.failed:
+        print(f"batch: {len(summary.failed)} failed, see {pathlib.Path(args.output) / 'failures.csv'}")
+    return summary.exit_status
+
+
+def _cmd_fleet_report(args: argparse.Namespace) -> int:
+    from tyrefric.fleet.report import write_report
+
+    for name, path in write_report(args.out, args.output).items():
+        print(f"{name}: {path}")
+    return 0
+
+
+def _cmd_friction_map(args: argparse.Namespace) -> int:
+    from tyrefric.fleet import friction_map as fm
+
+    grid = fm.H3Grid(args.h3) if args.h3 is not None else fm.MetricGrid(args.cell)
+    for name, path in fm.build(args.out, args.output, grid=grid, half_life_s=args.half_life).items():
+        print(f"{name}: {path}")
+    return 0
+
+
+def _register_fleet(sub) -> None:
+    from tyrefric.batch import DEFAULT_CAR_PATTERN, MAX_EXIT_STATUS
+
+    b = sub.add_parser(
+        "batch", help="every CAN log through the estimator on a Dask cluster -> Parquet dataset",
+        description="One task per log on a Dask distributed cluster (a LocalCluster of one worker per core unless "
+        "--scheduler names one); one Parquet file per log under OUT/car=<car>/date=<day>/. Logs already done with "
+        "the same configuration and tyrefric version are skipped. Failed logs (retried once) go to "
+        f"OUT/failures.csv; the exit status is their number (at most {MAX_EXIT_STATUS}).")
+    b.add_argument("logs", nargs="+", metavar="LOGS", help="candump logs, directories, globs or fsspec URLs")
+    b.add_argument("--config", required=True, help="TOML configuration with a [can] section")
+    b.add_argument("-o", "--output", required=True, help="output directory (the dataset)")
+    b.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    b.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
+    b.add_argument("--threads", action="store_true", help="LocalCluster workers as threads of this process")
+    b.add_argument("--force", action="store_true", help="redo logs already done with the same configuration")
+    b.add_argument("--no-position", action="store_true", help="do not look for GNSS_Position frames")
+    b.add_argument("--car-pattern", default=DEFAULT_CAR_PATTERN,
+                   help="regular expression with a group 'car' matched against each log's path "
+                   f"(default: {DEFAULT_CAR_PATTERN!r}, a car=NAME directory)")
+    b.set_defaults(func=_cmd_batch)
+    r = sub.add_parser("fleet-report", help="per car and day: valid mu distribution, valid share, high utilisation, faults")
+    r.add_argument("out", metavar="OUT", help="batch output directory")
+    r.add_argument("-o", "--output", help="report folder (default: OUT/report)")
+    r.set_defaults(func=_cmd_fleet_report)
+    m = sub.add_parser("friction-map", help="valid mu of the batch results aggregated into road cells")
+    m.add_argument("out", metavar="OUT", help="batch output directory")
+    m.add_argument("-o", "--output", help="map folder (default: OUT/map)")
+    m.add_argument("--cell", type=float, default=10.0, help="metric cell size [m] (default 10)")
+    m.add_argument("--h3", type=int, metavar="RES", help="H3 cells of this resolution instead (needs the h3 package)")
+    m.add_argument("--half-life", type=float, help="freshness: weight halves every this many seconds [s]")
+    m.set_defaults(func=_cmd_friction_map)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from tyrefric.sim.scenarios import SCENARIOS
 
@@ -192,6 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
     rob.add_argument("--drives", nargs="+", choices=list(_rb.DRIVES), help="subset of the drives")
     rob.add_argument("--faults", nargs="+", choices=list(_rb.FAULTS), help="subset of the faults")
     rob.set_defaults(func=_cmd_robustness)
+    _register_fleet(sub)
     return parser
 
 

@@ -210,9 +210,10 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
              channel_transforms: Optional[Dict[str, Sequence[sn.Transform]]] = None,
              frame_transforms: Optional[Dict[str, Sequence[sn.FrameTransform]]] = None,
              geometry: Optional[SteeringGeometryForward] = None,
-             progress: Optional[Callable[[float], None]] = None) -> SimResult:
+             progress: Optional[Callable[[float], None]] = None, gnss=None) -> SimResult:
     """Simulate one drive. ``channel_transforms`` / ``frame_transforms`` append extra transforms
-    (faults) to a channel (by column) or a bus (by name) after the configured ones."""
+    (faults) to a channel (by column) or a bus (by name) after the configured ones. ``gnss``
+    (a ``tyrefric.sim.gnss.GnssConfig``) adds a position receiver on the vehicle bus."""
     if isinstance(scenario, str):
         if scenario not in SCENARIOS:
             raise ValueError(f"unknown scenario {scenario!r}; expected one of {sorted(SCENARIOS)}")
@@ -240,6 +241,10 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
         channels[column].physical.extend(extra)
 
     plans = bus_plans(config)
+    if gnss is not None:
+        from tyrefric.sim.gnss import add_gnss
+
+        plans.append(add_gnss(gnss, config.buses["vehicle"].interface, channels, truth))
     names = [p.name for p in plans]
     for bus, extra in (frame_transforms or {}).items():
         if bus not in names:

@@ -73,3 +73,73 @@ SCENARIOS: Dict[str, Scenario] = {
         ramp=SteerRamp(start_s=5.0, rate_rad_s=0.010),
         thesis_events={"fl": 6.0, "fr": 7.5}),
 }
+
+
+# ---- fleet friction map (issue 17, docs/fleet.md) ------------------------------------------
+# Several cars, several runs over the same circular road with one low-mu patch. Each run is
+# the ordinary circle drive (it starts at angle 0 of its circle in the simulator's frame);
+# the run's start point on the real road is the pose of that frame on the Earth
+# (GnssConfig.heading_rad), and the patch is placed in the simulator's frame accordingly,
+# so each run passes the patch at a different time or not at all.
+
+@dataclass(frozen=True)
+class FleetTrack:
+    """A circular road centred at the GNSS reference, with one round low-mu patch."""
+
+    radius_m: float = 37.0                   # road centre line [m]
+    patch_angle_rad: float = 1.2             # patch centre's angle on the road, from east, counter-clockwise [rad]
+    patch_radius_m: float = 9.0              # [m]
+    patch_mu: float = LOW_MU
+    base_mu: float = HIGH_MU
+
+    @property
+    def patch_east_north(self):
+        import math
+
+        return (self.radius_m * math.cos(self.patch_angle_rad), self.radius_m * math.sin(self.patch_angle_rad))
+
+
+def fleet_drive(track: FleetTrack, start_angle_rad: float, direction: int = +1, radius_offset_m: float = 0.0,
+                speed_kmh: float = 40.0, duration_s: float = 6.0, seed: int = 0, noise_std_m: float = 0.3,
+                preroll_s: float = 4.0):
+    """(Scenario, GnssConfig) of one run whose record starts near ``start_angle_rad`` on the road
+    (from east, counter-clockwise). ``preroll_s`` is the SimConfig's: the unrecorded trimming run
+    at the start speed moves the car that far along its circle before t = 0."""
+    from tyrefric.sim.gnss import GnssConfig
+    from tyrefric.sim.surface import Disc
+
+    radius = track.radius_m + radius_offset_m
+    heading = start_angle_rad - direction * preroll_s * speed_kmh / 3.6 / radius
+    gnss = GnssConfig(heading_rad=heading, noise_std_m=noise_std_m)
+    centre = tuple(float(v) for v in gnss.local_xy(*track.patch_east_north))
+    surface = SurfaceMap(default_mu=track.base_mu,
+                         patches=(Disc(centre, track.patch_radius_m, track.patch_mu, name="low-mu patch"),))
+    scenario = Scenario(name=f"fleet_{seed}", description="fleet friction-map run on a circular road with a low-mu patch",
+                        path=CirclePath((0.0, 0.0), radius, direction), speed_kmh=speed_kmh,
+                        duration_s=duration_s, surface=surface, seed=seed)
+    return scenario, gnss
+
+
+def fleet_drives(track: FleetTrack, cars: int = 3, runs_per_car: int = 2, duration_s: float = 4.0,
+                 preroll_s: float = 4.0, seed: int = 100):
+    """[(car, run, Scenario, GnssConfig)]: each run reaches the patch at a different point of its
+    record, on a slightly different line, speed and direction, so every run sees part of it."""
+    import math
+
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    out = []
+    for car in range(cars):
+        for run in range(runs_per_car):
+            direction = +1 if (car + run) % 2 == 0 else -1
+            speed = float(rng.uniform(38.0, 42.0))
+            lead_m = float(rng.uniform(3.0, 12.0))       # road before the patch's edge at t = 0 [m]
+            radius_offset = float(rng.uniform(-1.5, 1.5))
+            arc = (track.patch_radius_m + lead_m) / track.radius_m
+            start = track.patch_angle_rad - direction * arc
+            k = car * runs_per_car + run
+            scenario, gnss = fleet_drive(track, start, direction, radius_offset, speed, duration_s,
+                                         seed=seed + k, preroll_s=preroll_s)
+            out.append((f"car{car + 1:02d}", run, scenario, gnss))
+    return out

@@ -81,3 +81,21 @@ class SurfaceMap:
     @classmethod
     def uniform(cls, mu: float) -> "SurfaceMap":
         return cls(default_mu=mu)
+
+
+@dataclass(frozen=True)
+class Disc:
+    """Round patch: points within ``radius`` [m] of ``centre`` (a puddle, an oil or ice patch)."""
+
+    centre: Tuple[float, float]
+    radius: float
+    mu: float
+    name: str = "disc"
+
+    def __post_init__(self) -> None:
+        if not self.radius > 0.0:
+            raise ValueError(f"Disc {self.name!r}: expected radius > 0, got {self.radius}")
+        _check_mu(self.mu, self.name)
+
+    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.hypot(x - self.centre[0], y - self.centre[1]) < self.radius
