@@ -176,9 +176,11 @@ def expand_logs(logs: Union[PathLike, Iterable[PathLike]]) -> List[Tuple[str, in
         protocol = fs.protocol[0] if isinstance(fs.protocol, (tuple, list)) else fs.protocol
 
         def name(p: str) -> str:
-            if not url:
-                return str(pathlib.Path(p).resolve()) if protocol == "file" else p
-            return fs.unstrip_protocol(p)
+            # Local files by their absolute path (also when named file://...), so a log named
+            # both ways is one log; other filesystems by their full URL.
+            if protocol in ("file", "local"):
+                return str(pathlib.Path(p).resolve())
+            return fs.unstrip_protocol(p) if url else p
 
         if _has_glob(root):
             matches = sorted(fs.glob(root))

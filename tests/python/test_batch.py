@@ -1,0 +1,212 @@
+"""Fleet scale (issue 17): ``tyrefric batch`` on a 2-worker Dask LocalCluster, the fleet report
+and the friction map, on one simulated fleet (3 cars x 2 runs over a circular road with a
+low-mu patch, GNSS on the vehicle bus) simulated once per session.
+
+Expected values: the batch's Parquet columns must equal single-process ``tyrefric.replay`` of
+the same log bit for bit; the report's numbers are recomputed here from their definitions
+(bit 24 of the flags, mu_used / mu_potential > 0.8); the map's patch is the simulator's
+``FleetTrack`` (true centre and mu), an independent truth.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import pathlib
+import re
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+import tyrefric
+from tyrefric import batch, cli
+from tyrefric.config import default_config_path
+from tyrefric.fleet import friction_map as fm
+from tyrefric.fleet import geo
+from tyrefric.fleet.report import summarise, write_report
+from tyrefric.sim.fleet import simulate_fleet
+from tyrefric.sim.gnss import DEFAULT_REFERENCE
+from tyrefric.sim.scenarios import FleetTrack
+
+# The calibrated tyre characteristic: the brush inversion of the default config reads about
+# 0.65 on the 0.4 patch and fails the friction-map bound below.
+CONFIG = default_config_path().parent / "golf_mk5_variant_calibrated.toml"
+TRACK = FleetTrack()
+
+
+def _window(src: pathlib.Path, dst: pathlib.Path, t0: float, t1: float) -> None:
+    """The candump lines of ``src`` with t0 <= t - t_first < t1 (a logger's file rotation)."""
+    lines = src.read_text().splitlines(keepends=True)
+    first = float(lines[0][1:lines[0].index(")")])
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    with open(dst, "w") as f:
+        for line in lines:
+            dt = float(line[1:line.index(")")]) - first
+            if t0 <= dt < t1:
+                f.write(line)
+
+
+@pytest.fixture(scope="session")
+def fleet(tmp_path_factory):
+    """The six simulated drives (4 s each) and a batch input of 20 logs built from them."""
+    root = tmp_path_factory.mktemp("fleet")
+    drives = simulate_fleet(root / "drives", TRACK, cars=3, runs_per_car=2, duration_s=4.0)
+    logs = root / "logs"
+    inputs = []
+    for k, drive in enumerate(drives):
+        car = drive.parent.parent.name  # car=carNN
+        full = logs / car / "2026-12-01" / f"drive{k}.log"
+        full.parent.mkdir(parents=True, exist_ok=True)
+        full.write_bytes(drive.read_bytes())
+        inputs.append(full)
+        for half, (a, b) in enumerate(((0.0, 2.0), (2.0, 4.1))):  # the day after: the same drive in two files
+            inputs.append(logs / car / "2026-12-02" / f"drive{k}_part{half}.log")
+            _window(drive, inputs[-1], a, b)
+    inputs.append(logs / "car=car01" / "2026-12-03" / "drive0_middle.log")
+    _window(drives[0], inputs[-1], 1.0, 3.0)
+    corrupt = logs / "car=car02" / "2026-12-03" / "corrupt.log"
+    corrupt.parent.mkdir(parents=True, exist_ok=True)
+    corrupt.write_bytes(bytes(np.random.default_rng(7).integers(0, 256, 4000, dtype=np.uint8)))
+    inputs.append(corrupt)
+    assert len(inputs) == 20
+    return {"root": root, "drives": drives, "logs": logs, "inputs": inputs, "corrupt": corrupt}
+
+
+@pytest.fixture(scope="session")
+def batch_out(fleet):
+    """``tyrefric batch`` on the 20 logs with a 2-worker LocalCluster (threads: fast to start)."""
+    out = fleet["root"] / "out"
+    status = cli.main(["batch", str(fleet["logs"]), "--config", str(CONFIG), "-o", str(out),
+                       "--workers", "2", "--threads"])
+    return out, status
+
+
+def _results(out: pathlib.Path):
+    return {batch.read_record(p)["source"]: p for p in out.glob("car=*/date=*/*.parquet")}
+
+
+def test_batch_matches_single_process_replay(fleet, batch_out, capsys):
+    out, status = batch_out
+    assert status == 1  # one failed log
+    files = _results(out)
+    good = [p for p in fleet["inputs"] if p != fleet["corrupt"]]
+    assert sorted(files) == sorted(str(p.resolve()) for p in good)
+    bundle = batch.ConfigBundle.from_path(CONFIG)
+    for log in good:
+        path = files[str(log.resolve())]
+        expected = tyrefric.replay(log, CONFIG)
+        got = pd.read_parquet(path)
+        for column in expected.columns:
+            np.testing.assert_array_equal(got[column].to_numpy(), expected[column].to_numpy(), err_msg=column)
+            assert got[column].dtype == expected[column].dtype, column
+        assert np.isfinite(got["latitude_deg"]).mean() > 0.95  # every log carries GNSS_Position
+        record = batch.read_record(path)
+        assert record["config_hash"] == bundle.hash and record["version"] == tyrefric.__version__
+        assert record["stats"] == expected.attrs["stats"]
+        car, date = re.search(r"car=(car\d\d)/(\d{4}-\d{2}-\d{2})/", str(log)).groups()
+        assert (record["car"], record["date"]) == (car, date)
+        assert path.parent == out / f"car={car}" / f"date={date}"
+    assert not list(out.rglob("*.tmp"))  # atomic writes leave nothing behind
+
+
+def test_failure_record_and_summary(fleet, batch_out):
+    out, _ = batch_out
+    with open(out / "failures.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 1
+    assert rows[0]["source"] == str(fleet["corrupt"].resolve())
+    assert rows[0]["attempts"] == "2"  # tried, retried once
+    assert "no frame on a configured bus" in rows[0]["error"] and "unreadable lines" in rows[0]["error"]
+    summary = json.loads((out / "batch_summary.json").read_text())
+    assert len(summary["written"]) == 19 and summary["skipped"] == [] and len(summary["failed"]) == 1
+    assert summary["exit_status"] == 1 and summary["workers"] == 2
+    frames = sum(batch.read_record(p)["stats"]["frames"] for p in _results(out).values())
+    assert summary["frames"] == frames
+    assert summary["peak_worker_rss_bytes"] > 50 * 2**20
+
+
+def test_rerun_skips_done_logs_and_force_redoes(fleet, batch_out, capsys):
+    out, _ = batch_out
+    before = {s: p.stat().st_mtime_ns for s, p in _results(out).items()}
+    capsys.readouterr()
+    status = cli.main(["batch", str(fleet["logs"]), "--config", str(CONFIG), "-o", str(out), "--workers", "2",
+                       "--threads"])
+    printed = capsys.readouterr().out
+    assert status == 1  # the corrupt log is tried again and fails again
+    assert "19 skipped" in printed and "0 written" in printed
+    assert {s: p.stat().st_mtime_ns for s, p in _results(out).items()} == before
+    one = fleet["inputs"][0]
+    summary = batch.run([f"file://{one}"], CONFIG, out, workers=1, processes=False, force=True)
+    assert summary.written == [str(one.resolve())] and not summary.failed
+    assert _results(out)[str(one.resolve())].stat().st_mtime_ns > before[str(one.resolve())]
+    # A changed configuration is not "done": the same log runs again.
+    other = fleet["root"] / "other_config" / "car.toml"
+    other.parent.mkdir(exist_ok=True)
+    other.write_text(CONFIG.read_text() + "\n# another calibration\n")
+    summary = batch.run([one], other, out, workers=1, processes=False)
+    assert summary.written == [str(one.resolve())] and summary.skipped == []
+
+
+def test_fsspec_url_of_another_filesystem(fleet, tmp_path):
+    """A memory:// log is copied to the worker's disk and gives the same estimates."""
+    import fsspec
+
+    source = fleet["inputs"][0]
+    with fsspec.open("memory://fleet-test/car=car09/2026-12-05/x.log", "wb") as f:
+        f.write(source.read_bytes())
+    summary = batch.run(["memory://fleet-test/car=car09/*/*.log"], CONFIG, tmp_path, workers=1, processes=False)
+    assert summary.written == ["memory:///fleet-test/car=car09/2026-12-05/x.log"]
+    (path,) = tmp_path.glob("car=car09/date=2026-12-05/*.parquet")
+    np.testing.assert_array_equal(pd.read_parquet(path)["mu_potential_fl"],
+                                  tyrefric.replay(source, CONFIG)["mu_potential_fl"])
+
+
+def test_fleet_report_numbers_follow_their_definitions(batch_out, tmp_path):
+    out, _ = batch_out
+    table = summarise(out)
+    expected = [(f"car0{c}", d) for c in (1, 2, 3) for d in ("2026-12-01", "2026-12-02")] + [("car01", "2026-12-03")]
+    assert sorted(zip(table["car"], table["date"])) == sorted(expected)
+    row = table[(table["car"] == "car02") & (table["date"] == "2026-12-01")].iloc[0]
+    frames = [pd.read_parquet(p) for p in sorted((out / "car=car02" / "date=2026-12-01").glob("*.parquet"))]
+    flags = np.concatenate([np.concatenate([f["flags_fl"], f["flags_fr"]]) for f in frames]).astype(np.uint32)
+    mu = np.concatenate([np.concatenate([f["mu_potential_fl"], f["mu_potential_fr"]]) for f in frames])
+    used = np.concatenate([np.concatenate([f["mu_used_fl"], f["mu_used_fr"]]) for f in frames])
+    ok = (flags & np.uint32(1 << 24)) == 0
+    assert row["logs"] == 2
+    assert row["valid_share"] == pytest.approx(ok.mean(), abs=1e-12)
+    assert 0.05 < row["valid_share"] < 1.0
+    assert row["mu_p50"] == pytest.approx(np.median(mu[ok]), abs=1e-6)
+    assert row["high_utilisation_s"] == pytest.approx(np.count_nonzero(used[ok] / mu[ok] > 0.8) / 200.0 / 2)
+    assert row["hours"] == pytest.approx(len(flags) / 2 / 200.0 / 3600.0)
+    paths = write_report(out, tmp_path / "report")
+    md = paths["markdown"].read_text()
+    assert "| car02 | 2026-12-01 | 2 |" in md and "mu_distribution.png" in md
+    assert paths["mu_distribution"].stat().st_size > 1000 and "<table>" in paths["html"].read_text()
+
+
+def test_friction_map_finds_the_low_mu_patch(fleet, tmp_path):
+    """Six partial passes (3 cars, both directions): the lowest cell is within one cell of the
+    patch's true centre and within 0.1 of its mu."""
+    drives = fleet["root"] / "drives"
+    out = tmp_path / "out"
+    summary = batch.run(drives, CONFIG, out, workers=2, processes=False)
+    assert len(summary.written) == 6
+    paths = fm.build(out, tmp_path / "map", grid=fm.MetricGrid(10.0))
+    cells = pd.read_parquet(paths["cells"])
+    seen = cells[cells["logs"] >= 3]
+    lowest = seen.loc[seen["mu"].idxmin()]
+    grid_info = json.loads(paths["geojson"].read_text())["tyrefric_grid"]
+    grid = fm.MetricGrid(grid_info["cell_m"], tuple(math.radians(v) for v in grid_info["reference_deg"]))
+    lat, lon = geo.to_geodetic(*TRACK.patch_east_north, DEFAULT_REFERENCE)
+    i, j = grid.index(np.degrees(lat), np.degrees(lon))
+    assert abs(int(lowest["i"]) - int(i)) <= 1 and abs(int(lowest["j"]) - int(j)) <= 1, (lowest, i, j)
+    assert abs(lowest["mu"] - TRACK.patch_mu) <= 0.1, lowest
+    assert lowest["cars"] == 3 and lowest["sigma_mean"] < 0.1
+    geojson = json.loads(paths["geojson"].read_text())
+    assert len(geojson["features"]) == len(cells) and paths["png"].stat().st_size > 1000
+    ring = geojson["features"][0]["geometry"]["coordinates"][0]
+    assert ring[0] == ring[-1] and len(ring) == 5
