@@ -28,6 +28,7 @@ from tyrefric.config import default_config_path
 from tyrefric.fleet import friction_map as fm
 from tyrefric.fleet import geo
 from tyrefric.fleet.report import summarise, write_report
+from tyrefric.sim.buses import LOG_EPOCH_NS
 from tyrefric.sim.fleet import simulate_fleet
 from tyrefric.sim.gnss import DEFAULT_REFERENCE
 from tyrefric.sim.scenarios import FleetTrack
@@ -210,3 +211,77 @@ def test_friction_map_finds_the_low_mu_patch(fleet, tmp_path):
     assert len(geojson["features"]) == len(cells) and paths["png"].stat().st_size > 1000
     ring = geojson["features"][0]["geometry"]["coordinates"][0]
     assert ring[0] == ring[-1] and len(ring) == 5
+
+
+def _strip_gnss(src: pathlib.Path, dst: pathlib.Path) -> int:
+    """Copy without the GNSS_Position frames (id 0x620); their number."""
+    kept, dropped = [], 0
+    for line in src.read_text().splitlines(keepends=True):
+        if line.split()[2].startswith("620#"):
+            dropped += 1
+        else:
+            kept.append(line)
+    dst.write_text("".join(kept))
+    return dropped
+
+
+def test_gnss_frames_leave_the_estimates_unchanged_and_carry_the_truth_position(fleet, batch_out, tmp_path):
+    out, _ = batch_out
+    drive = fleet["inputs"][3]  # drive1.log, untouched by the rerun test
+    bare = tmp_path / "bare.log"
+    assert _strip_gnss(drive, bare) == 40  # 10 Hz over 4 s
+    with_gnss, without = tyrefric.replay(drive, CONFIG), tyrefric.replay(bare, CONFIG)
+    for column in without.columns:
+        np.testing.assert_array_equal(with_gnss[column].to_numpy(), without[column].to_numpy(), err_msg=column)
+    # Decoded position against the simulator's truth of the antenna (0.3 m noise, 50 ms latency corrected).
+    result = pd.read_parquet(_results(out)[str(drive.resolve())])
+    truth = pd.read_csv(fleet["drives"][1].with_name("run1.truth.csv"))
+    t = result["t"].to_numpy() - LOG_EPOCH_NS / 1e9
+    inside = (t > 0.2) & (t < 3.8)
+    lat_true = np.degrees(np.interp(t[inside], truth["t"], truth["gnss_latitude"]))
+    lon_true = np.degrees(np.interp(t[inside], truth["t"], truth["gnss_longitude"]))
+    east, north = geo.to_local(np.radians(result["latitude_deg"].to_numpy()[inside]),
+                               np.radians(result["longitude_deg"].to_numpy()[inside]),
+                               (math.radians(lat_true[0]), math.radians(lon_true[0])))
+    east_t, north_t = geo.to_local(np.radians(lat_true), np.radians(lon_true),
+                                   (math.radians(lat_true[0]), math.radians(lon_true[0])))
+    error = np.hypot(east - east_t, north - north_t)
+    assert np.median(error) < 0.6 and error.max() < 2.0
+
+
+def test_path_naming_and_position_gaps():
+    assert batch.car_and_date("/data/car=ab-12/2026-01-31/x.log") == ("ab-12", "2026-01-31")
+    assert batch.car_and_date("/data/car=ab/date=2025-02-03/drive_20240101.log") == ("ab", "2025-02-03")
+    assert batch.car_and_date("/data/golf7_20240229_1.log") == (batch.UNKNOWN, "2024-02-29")
+    assert batch.car_and_date("/data/x_20230230.log")[1] == batch.UNKNOWN  # not a day
+    assert batch.car_and_date("/fleet/VIN123/a.log", r"/fleet/(?P<car>[^/]+)/") == ("VIN123", batch.UNKNOWN)
+    a, b = batch.output_name("/x/a/drive.log.gz"), batch.output_name("/x/b/drive.log.gz")
+    assert a.startswith("drive-") and a.endswith(".parquet") and a != b
+    fixes = (np.array([0.0, 0.1, 0.2, 5.0]), np.array([1.0, 2.0, 3.0, 4.0]), np.array([0.0, 0.0, 0.0, 0.0]))
+    lat, _ = batch.position_at(np.array([0.05, 0.2, 2.6, 4.5, 7.0]), fixes, max_gap_s=1.0)
+    np.testing.assert_allclose(lat[:2], [1.5, 3.0])
+    assert np.isnan(lat[2]) and lat[3] == pytest.approx(3.0 + (4.5 - 0.2) / 4.8) and np.isnan(lat[4])
+
+
+def test_config_hash_covers_the_dbc_directory(tmp_path):
+    (tmp_path / "dbc").mkdir()
+    cfg = tmp_path / "car.toml"
+    cfg.write_text(CONFIG.read_text())
+    for name in ("vehicle_esc.dbc", "correvit_s350.dbc", "bk5150_canopen.dbc", "arm_angle_adc.dbc"):
+        (tmp_path / "dbc" / name).write_bytes((tyrefric.can.DBC_DIR / name).read_bytes())
+    first = batch.ConfigBundle.from_path(cfg).hash
+    with open(tmp_path / "dbc" / "vehicle_esc.dbc", "a") as f:
+        f.write("\n")
+    assert batch.ConfigBundle.from_path(cfg).hash != first
+    assert batch.ConfigBundle.from_path(CONFIG).hash != first
+
+
+def test_batch_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
+    status = cli.main(["batch", str(tmp_path / "nowhere" / "*.log"), "--config", str(CONFIG), "-o", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and "matches no file" in err[0] and "nowhere" in err[0]
+    status = cli.main(["batch", str(tmp_path), "--config", str(tmp_path / "missing.toml"), "-o", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and "missing.toml" in err[0]
+    status = cli.main(["fleet-report", str(tmp_path)])
+    assert status == 2 and "no batch results" in capsys.readouterr().err
