@@ -18,6 +18,7 @@ file. Docs: docs/fleet.md.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import datetime as _dt
@@ -343,19 +344,25 @@ def _log_date(t: np.ndarray) -> str:
     return UNKNOWN
 
 
-def atomic_write_bytes(path: pathlib.Path, data: bytes) -> None:
-    """Write to a temporary file in the target's directory, then rename over the target."""
+@contextlib.contextmanager
+def atomic_path(path: pathlib.Path):
+    """Yield a temporary path in the target's directory; on success rename it over the target,
+    on error remove it. Readers see the old file or the whole new one, never a part."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.parent / f".{path.name}.{uuid.uuid4().hex}.tmp"
     try:
-        with open(tmp, "wb") as f:
-            f.write(data)
-            f.flush()
+        yield tmp
+        with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def atomic_write_bytes(path: pathlib.Path, data: bytes) -> None:
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
 
 
 def process_log(item: LogItem, bundle: ConfigBundle, out: str, position: Optional[PositionSource],
@@ -392,12 +399,12 @@ def process_log(item: LogItem, bundle: ConfigBundle, out: str, position: Optiona
         "position": fixes is not None, "written_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(),
     }
     table = pa.Table.from_pandas(df, preserve_index=False)
+    del df  # the Arrow table is the one copy kept while writing
     table = table.replace_schema_metadata({**(table.schema.metadata or {}),
                                            METADATA_KEY: json.dumps(record).encode()})
-    sink = pa.BufferOutputStream()
-    pq.write_table(table, sink, compression="zstd")
-    atomic_write_bytes(pathlib.Path(out) / rel, sink.getvalue().to_pybytes())
-    del df, table, sink
+    with atomic_path(pathlib.Path(out) / rel) as tmp:
+        pq.write_table(table, tmp, compression="zstd")
+    del table
     return {"source": item.source, "output": rel, "frames": int(stats["frames"]), "estimates": record["estimates"],
             "seconds": time.perf_counter() - start, "peak_rss_bytes": _peak_rss_bytes()}
 

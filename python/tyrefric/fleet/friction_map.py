@@ -230,10 +230,10 @@ def plot(cells: pd.DataFrame, grid: Grid, path: PathLike, obs: Optional[pd.DataF
 def build(out: PathLike, destination: Optional[PathLike] = None, grid: Grid = MetricGrid(),
           half_life_s: Optional[float] = None, parquet: bool = True) -> Dict[str, pathlib.Path]:
     """Aggregate OUT's results; write ``friction_map.geojson``, ``friction_map.png`` (and the cell
-    table ``friction_map_cells.parquet``) under ``destination`` (default OUT/map)."""
+    table ``friction_map_cells.parquet``) under ``destination`` (default OUT/_map, outside the dataset)."""
     from tyrefric.batch import atomic_write_bytes
 
-    dest = pathlib.Path(destination) if destination is not None else pathlib.Path(out) / "map"
+    dest = pathlib.Path(destination) if destination is not None else pathlib.Path(out) / "_map"
     cells, grid = aggregate(observations(out), grid, half_life_s)
     paths = {"geojson": dest / "friction_map.geojson", "png": dest / "friction_map.png"}
     atomic_write_bytes(paths["geojson"], json.dumps(to_geojson(cells, grid)).encode())

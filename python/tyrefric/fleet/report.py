@@ -87,6 +87,19 @@ def summarise(out: PathLike) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _save(fig, path: pathlib.Path) -> None:
+    import io
+
+    import matplotlib.pyplot as plt
+
+    from tyrefric.batch import atomic_write_bytes
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90)
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
 def _figures(table: pd.DataFrame, directory: pathlib.Path) -> List[pathlib.Path]:
     import matplotlib
 
@@ -104,8 +117,7 @@ def _figures(table: pd.DataFrame, directory: pathlib.Path) -> List[pathlib.Path]
     ax.set_title("Friction potential per car and day")
     fig.tight_layout()
     paths.append(directory / "mu_distribution.png")
-    fig.savefig(paths[-1], dpi=90)
-    plt.close(fig)
+    _save(fig, paths[-1])
     fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(labels)), 3.5))
     ax.bar(range(len(labels)), 100 * table["valid_share"].to_numpy())
     ax.set_xticks(range(len(labels)), labels, fontsize=8)
@@ -113,8 +125,7 @@ def _figures(table: pd.DataFrame, directory: pathlib.Path) -> List[pathlib.Path]
     ax.set_ylim(0, 100)
     fig.tight_layout()
     paths.append(directory / "valid_share.png")
-    fig.savefig(paths[-1], dpi=90)
-    plt.close(fig)
+    _save(fig, paths[-1])
     return paths
 
 
@@ -135,11 +146,12 @@ def _rows(table: pd.DataFrame) -> Tuple[List[str], List[List[str]]]:
 
 
 def write_report(out: PathLike, destination: PathLike = None) -> Dict[str, pathlib.Path]:
-    """``fleet_report.md``, ``fleet_report.html`` and figures under ``destination`` (default OUT/report)."""
+    """``fleet_report.md``, ``fleet_report.html`` and figures under ``destination`` (default
+    OUT/_report: outside the dataset, Parquet readers skip names starting with "_")."""
     from tyrefric.batch import atomic_write_bytes
 
     table = summarise(out)
-    dest = pathlib.Path(destination) if destination is not None else pathlib.Path(out) / "report"
+    dest = pathlib.Path(destination) if destination is not None else pathlib.Path(out) / "_report"
     figures = _figures(table, dest)
     head, body = _rows(table)
     intro = ("Valid means the estimator's `estimate_invalid` flag is clear. Utilisation is "
