@@ -381,12 +381,13 @@ def process_log(item: LogItem, bundle: ConfigBundle, out: str, position: Optiona
         if not os.path.isfile(local):
             raise FileNotFoundError(f"{item.source}: CAN log not found on worker")
         try:
+            # Position first: its decoded frame table is freed before the estimates exist.
+            fixes = read_position(local, cfg_path, position) if position is not None else None
             df = replay(local, cfg)
         except (ValueError, RuntimeError) as err:
             raise LogError(f"{item.source}: {err}") from None
         stats = df.attrs.pop("stats")
         _check(stats, item.source, len(df))
-        fixes = read_position(local, cfg_path, position) if position is not None else None
     if fixes is not None:
         lat, lon = position_at(df["t"].to_numpy(), fixes, position.max_gap_s)  # type: ignore[union-attr]
         df["latitude_deg"] = lat
