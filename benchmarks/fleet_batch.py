@@ -8,8 +8,8 @@ The logs are copies of one synthetic candump log of the bundled buses (the gener
 ``--seconds`` each, under ``car=benchNN/2026-12-01/``. "One process" runs
 ``tyrefric.batch.process_log`` - the task body: replay, Parquet, atomic rename - in a loop;
 the batch adds Dask's scheduling, the pickling of the task and the result, and the
-progress bookkeeping. Worker start-up is timed separately (a cluster is started once and
-serves many batches). Per worker process the peak resident memory is reported as the
+progress bookkeeping. Worker start-up, including each worker's first imports of tyrefric,
+pandas and pyarrow, is timed separately (a cluster is started once and serves many batches). Per worker process the peak resident memory is reported as the
 largest ``ru_maxrss`` of the tasks; its dependence on the log length is the memory line of
 docs/fleet.md (``--seconds 60`` and ``--seconds 600``).
 """
@@ -33,6 +33,14 @@ def _write_log(path: pathlib.Path, seconds: float) -> int:
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)  # type: ignore[union-attr]
     return module.write_log(path, seconds)
+
+
+def _warm() -> None:
+    """What a worker imports for its first task (paid once per worker process)."""
+    import pyarrow.parquet  # noqa: F401
+
+    import tyrefric.can  # noqa: F401
+    import tyrefric.pipeline  # noqa: F401
 
 
 def main() -> int:
@@ -70,13 +78,14 @@ def main() -> int:
             peak = max(peak, res["peak_rss_bytes"])
         serial = time.perf_counter() - start
         print(f"{'one process':<14} {args.logs / serial:7.2f} logs/s {frames / serial:12,.0f} frames/s "
-              f"{serial:7.2f} s   peak RSS {peak / 2**20:5.0f} MiB")
+              f"{serial:7.2f} s   peak RSS {peak / 2**20:5.0f} MiB   mean task {1e3 * serial / args.logs:6.1f} ms")
 
         for n in args.workers:
             t0 = time.perf_counter()
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                                    silence_logs=50)
             client = Client(cluster)
+            client.run(_warm)
             startup = time.perf_counter() - t0
             try:
                 out = root / f"out{n}"
@@ -85,6 +94,7 @@ def main() -> int:
                 wall = summary.seconds
                 overhead = (wall - serial) / args.logs if n == 1 else None
                 extra = f"   overhead/task {1e3 * overhead:6.1f} ms" if overhead is not None else ""
+                extra += f"   mean task on worker {1e3 * summary.task_seconds / max(len(summary.written), 1):6.1f} ms"
                 print(f"{n} worker{'s' if n > 1 else ' '} {'':<5} {args.logs / wall:7.2f} logs/s "
                       f"{summary.frames / wall:12,.0f} frames/s {wall:7.2f} s   peak RSS/worker "
                       f"{summary.peak_worker_rss_bytes / 2**20:5.0f} MiB   (cluster start {startup:.1f} s){extra}")

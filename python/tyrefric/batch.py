@@ -133,6 +133,7 @@ class BatchSummary:
     frames: int = 0
     estimates: int = 0
     peak_worker_rss_bytes: int = 0
+    task_seconds: float = 0.0    # sum of the written logs' task times on the workers [s]
     workers: int = 0
     dashboard: Optional[str] = None
 
@@ -549,6 +550,7 @@ def run(logs: Union[PathLike, Sequence[PathLike]], config: Optional[PathLike], o
                     summary.written.append(item.source)
                     summary.frames += res["frames"]
                     summary.estimates += res["estimates"]
+                    summary.task_seconds += res["seconds"]
                     summary.peak_worker_rss_bytes = max(summary.peak_worker_rss_bytes, res["peak_rss_bytes"])
                 else:
                     summary.failed[item.source] = _failure_text(fut.exception())

@@ -11,6 +11,7 @@ the same log bit for bit; the report's numbers are recomputed here from their de
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -141,8 +142,11 @@ def test_rerun_skips_done_logs_and_force_redoes(fleet, batch_out, capsys):
     assert "19 skipped" in printed and "0 written" in printed
     assert {s: p.stat().st_mtime_ns for s, p in _results(out).items()} == before
     one = fleet["inputs"][0]
-    summary = batch.run([f"file://{one}"], CONFIG, out, workers=1, processes=False, force=True)
+    progress = io.StringIO()
+    summary = batch.run([f"file://{one}"], CONFIG, out, workers=1, processes=False, force=True, stream=progress)
     assert summary.written == [str(one.resolve())] and not summary.failed
+    lines = progress.getvalue().splitlines()
+    assert lines[0].startswith("batch: dashboard http") and lines[-1].startswith("batch: 1/1 logs (100 %), 0 failed")
     assert _results(out)[str(one.resolve())].stat().st_mtime_ns > before[str(one.resolve())]
     # A changed configuration is not "done": the same log runs again.
     other = fleet["root"] / "other_config" / "car.toml"
@@ -285,3 +289,26 @@ def test_batch_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     assert status == 2 and len(err) == 1 and "missing.toml" in err[0]
     status = cli.main(["fleet-report", str(tmp_path)])
     assert status == 2 and "no batch results" in capsys.readouterr().err
+
+
+def test_logs_the_configuration_does_not_describe_fail_with_their_reason(fleet, tmp_path):
+    """Unknown buses: every interface renamed. Wrong DBC: most frames with ids the DBCs lack."""
+    text = fleet["inputs"][0].read_text()
+    renamed = tmp_path / "other_car.log"
+    renamed.write_text(re.sub(r"\) can(\d) ", r") vcan\1 ", text))
+    bundle = batch.ConfigBundle.from_path(CONFIG)
+    item = batch.LogItem(str(renamed), renamed.stat().st_size, "x", "2026-12-01", "x.parquet")
+    with pytest.raises(batch.LogError, match=r"no frame on a configured bus .* on other interfaces"):
+        batch.process_log(item, bundle, str(tmp_path / "out"), batch.PositionSource(), tyrefric.__version__)
+    stats = tyrefric.replay(fleet["inputs"][0], CONFIG).attrs["stats"]
+    on_buses = sum(stats["frames_per_bus"].values())
+    batch._check(stats, "ok.log", 10)  # the simulated log itself passes (GNSS ids are few)
+    with pytest.raises(batch.LogError, match="wrong DBC"):
+        batch._check({**stats, "unknown_ids": on_buses // 2 + 1}, "x.log", 10)
+    assert not list(tmp_path.rglob("*.parquet"))  # nothing written for a failed log
+
+
+def test_exit_status_is_the_failure_count_capped():
+    assert batch.BatchSummary(failed={str(k): "e" for k in range(3)}).exit_status == 3
+    assert batch.BatchSummary(failed={str(k): "e" for k in range(300)}).exit_status == batch.MAX_EXIT_STATUS == 100
+    assert batch.BatchSummary().exit_status == 0
