@@ -213,6 +213,14 @@ def test_friction_map_finds_the_low_mu_patch(fleet, tmp_path):
     assert lowest["cars"] == 3 and lowest["sigma_mean"] < 0.1
     geojson = json.loads(paths["geojson"].read_text())
     assert len(geojson["features"]) == len(cells) and paths["png"].stat().st_size > 1000
+    # The same on H3 cells (resolution 12, about 9 m edge to edge): the lowest cell is the
+    # patch centre's cell or a neighbour.
+    import h3
+
+    hex_cells, _ = fm.aggregate(fm.observations(out), fm.H3Grid(12))
+    low = hex_cells[hex_cells["logs"] >= 3].sort_values("mu").iloc[0]
+    true_cell = h3.latlng_to_cell(float(np.degrees(lat)), float(np.degrees(lon)), 12)
+    assert h3.grid_distance(low["cell"], true_cell) <= 1 and abs(low["mu"] - TRACK.patch_mu) <= 0.1
     ring = geojson["features"][0]["geometry"]["coordinates"][0]
     assert ring[0] == ring[-1] and len(ring) == 5
 
@@ -312,3 +320,39 @@ def test_exit_status_is_the_failure_count_capped():
     assert batch.BatchSummary(failed={str(k): "e" for k in range(3)}).exit_status == 3
     assert batch.BatchSummary(failed={str(k): "e" for k in range(300)}).exit_status == batch.MAX_EXIT_STATUS == 100
     assert batch.BatchSummary().exit_status == 0
+
+
+def test_map_weights_follow_confidence_and_freshness():
+    """Closed forms: inverse-variance mean; a half-life equal to the age halves a weight."""
+    lat0, lon0 = 60.3, 25.0
+    obs = pd.DataFrame({"latitude_deg": [lat0] * 3, "longitude_deg": [lon0] * 3, "mu": [1.0, 0.4, 0.4],
+                        "sigma": [0.1, 0.1, 0.2], "t": [1.7e9, 1.7e9 + 100.0, 1.7e9 + 100.0], "log": [0, 1, 1],
+                        "car": ["a", "b", "b"]})
+    grid = fm.MetricGrid(10.0, (math.radians(lat0 - 0.001), math.radians(lon0 - 0.001)))
+    cells, _ = fm.aggregate(obs, grid)
+    w = np.array([100.0, 100.0, 25.0])
+    assert len(cells) == 1
+    assert cells["mu"].iloc[0] == pytest.approx((w * obs["mu"]).sum() / w.sum())
+    assert cells["count"].iloc[0] == 3 and cells["logs"].iloc[0] == 2 and cells["cars"].iloc[0] == 2
+    fresh, _ = fm.aggregate(obs, grid, half_life_s=100.0)
+    w_fresh = w * np.array([0.5, 1.0, 1.0])
+    assert fresh["mu"].iloc[0] == pytest.approx((w_fresh * obs["mu"]).sum() / w_fresh.sum())
+    mu = fresh["mu"].iloc[0]
+    spread = np.sqrt((w_fresh * (obs["sigma"] ** 2 + (obs["mu"] - mu) ** 2)).sum() / w_fresh.sum())
+    assert fresh["sigma"].iloc[0] == pytest.approx(spread)
+    assert fresh["sigma_mean"].iloc[0] == pytest.approx(spread / np.sqrt(2))
+    with pytest.raises(ValueError, match="half-life"):
+        fm.aggregate(obs, grid, half_life_s=0.0)
+
+
+def test_batch_on_an_existing_scheduler(fleet, tmp_path, capsys):
+    """``--scheduler ADDR`` connects to a running cluster and leaves it running."""
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster:
+        status = cli.main(["batch", str(fleet["inputs"][1]), "--config", str(CONFIG), "-o", str(tmp_path),
+                           "--scheduler", cluster.scheduler_address])
+        assert status == 0 and "1 written" in capsys.readouterr().out
+        with Client(cluster.scheduler_address) as client:  # still serving
+            assert client.submit(sum, [1, 2]).result() == 3
+    assert len(list(tmp_path.glob("car=*/date=2026-12-02/*.parquet"))) == 1
