@@ -20,7 +20,6 @@ import re
 
 import numpy as np
 import pandas as pd
-import pyarrow.parquet as pq
 import pytest
 
 import tyrefric
@@ -356,3 +355,35 @@ def test_batch_on_an_existing_scheduler(fleet, tmp_path, capsys):
         with Client(cluster.scheduler_address) as client:  # still serving
             assert client.submit(sum, [1, 2]).result() == 3
     assert len(list(tmp_path.glob("car=*/date=2026-12-02/*.parquet"))) == 1
+
+
+def test_batch_survives_a_worker_that_dies(fleet, tmp_path):
+    """SIGKILL one of two worker processes once the first result is written: the nanny restarts
+    it, Dask reruns its tasks, every log is still written exactly once and whole."""
+    import signal
+    import threading
+    import time
+
+    from distributed import Client, LocalCluster
+
+    good = [p for p in fleet["inputs"] if p != fleet["corrupt"]]
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
+                      silence_logs=50) as cluster, Client(cluster) as client:
+        pids = client.run(os.getpid)
+        victim = sorted(pids.values())[0]
+        killed = threading.Event()
+
+        def kill_after_first_result():
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline and not list(tmp_path.glob("car=*/date=*/*.parquet")):
+                time.sleep(0.01)
+            os.kill(victim, signal.SIGKILL)
+            killed.set()
+
+        threading.Thread(target=kill_after_first_result, daemon=True).start()
+        summary = batch.run(good, CONFIG, tmp_path, client=client, stream=io.StringIO())
+        assert killed.wait(5)
+        client.wait_for_workers(2, timeout=30)
+        assert victim not in client.run(os.getpid).values()
+    assert not summary.failed and sorted(summary.written) == sorted(str(p.resolve()) for p in good)
+    assert len(list(tmp_path.glob("car=*/date=*/*.parquet"))) == len(good) and not list(tmp_path.rglob("*.tmp"))
