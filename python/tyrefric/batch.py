@@ -149,7 +149,7 @@ class BatchSummary:
         rate = (f"; {len(self.written) / self.seconds:.2f} logs/s, {self.frames / self.seconds:,.0f} frames/s"
                 if self.seconds > 0 and self.written else "")
         return (f"{n} logs: {len(self.written)} written, {len(self.skipped)} skipped (same config), "
-                f"{len(self.failed)} failed in {self.seconds:.1f} s on {self.workers} workers{rate}; "
+                f"{len(self.failed)} failed in {self.seconds:.1f} s on {self.workers} worker{'' if self.workers == 1 else 's'}{rate}; "
                 f"peak worker memory {self.peak_worker_rss_bytes / 2**20:.0f} MiB")
 
 
