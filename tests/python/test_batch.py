@@ -216,7 +216,10 @@ def test_friction_map_finds_the_low_mu_patch(fleet, tmp_path):
     # patch centre's cell or a neighbour.
     import h3
 
-    hex_cells, _ = fm.aggregate(fm.observations(out), fm.H3Grid(12))
+    streamed, _ = fm.aggregate_results(out, grid, half_life_s=2.0)  # one log at a time
+    in_memory, _ = fm.aggregate(fm.observations(out), grid, half_life_s=2.0)
+    pd.testing.assert_frame_equal(streamed, in_memory, check_exact=False, rtol=1e-12)
+    hex_cells, _ = fm.aggregate_results(out, fm.H3Grid(12))
     low = hex_cells[hex_cells["logs"] >= 3].sort_values("mu").iloc[0]
     true_cell = h3.latlng_to_cell(float(np.degrees(lat)), float(np.degrees(lon)), 12)
     assert h3.grid_distance(low["cell"], true_cell) <= 1 and abs(low["mu"] - TRACK.patch_mu) <= 0.1

@@ -104,57 +104,68 @@ class H3Grid:
 Grid = Union[MetricGrid, H3Grid]
 
 
-def observations(out: PathLike) -> pd.DataFrame:
-    """Every valid, positioned wheel sample of the batch results: lat/lon [deg], mu, sigma, t, log, car."""
+_OBS_COLUMNS = ["latitude_deg", "longitude_deg", "mu", "sigma", "t", "log", "car"]
+
+
+def _log_observations(k: int, record: Dict, df: pd.DataFrame) -> pd.DataFrame:
+    """The valid, positioned wheel samples of one log (both front wheels)."""
+    if "latitude_deg" not in df.columns:
+        return pd.DataFrame(columns=_OBS_COLUMNS)
+    has_pos = np.isfinite(df["latitude_deg"].to_numpy()) & np.isfinite(df["longitude_deg"].to_numpy())
     parts = []
-    for k, (record, df) in enumerate(iter_logs(out, _COLUMNS)):
-        if "latitude_deg" not in df.columns:
-            continue
-        has_pos = np.isfinite(df["latitude_deg"].to_numpy()) & np.isfinite(df["longitude_deg"].to_numpy())
-        for w in WHEELS:
-            ok = valid(df[f"flags_{w}"].to_numpy()) & has_pos
-            if not ok.any():
-                continue
-            parts.append(pd.DataFrame({
-                "latitude_deg": df["latitude_deg"].to_numpy()[ok], "longitude_deg": df["longitude_deg"].to_numpy()[ok],
-                "mu": df[f"mu_potential_{w}"].to_numpy()[ok],
-                "sigma": np.maximum(df[f"mu_potential_std_{w}"].to_numpy()[ok], MIN_SIGMA),
-                "t": df["t"].to_numpy()[ok], "log": k, "car": record["car"]}))
-    if not parts:
-        return pd.DataFrame(columns=["latitude_deg", "longitude_deg", "mu", "sigma", "t", "log", "car"])
+    for w in WHEELS:
+        ok = valid(df[f"flags_{w}"].to_numpy()) & has_pos
+        parts.append(pd.DataFrame({
+            "latitude_deg": df["latitude_deg"].to_numpy()[ok], "longitude_deg": df["longitude_deg"].to_numpy()[ok],
+            "mu": df[f"mu_potential_{w}"].to_numpy()[ok],
+            "sigma": np.maximum(df[f"mu_potential_std_{w}"].to_numpy()[ok], MIN_SIGMA),
+            "t": df["t"].to_numpy()[ok], "log": k, "car": record["car"]}))
     return pd.concat(parts, ignore_index=True)
 
 
-def aggregate(obs: pd.DataFrame, grid: Grid = MetricGrid(), half_life_s: Optional[float] = None):
-    """(cells DataFrame, grid with its reference fixed). See the module doc for the columns."""
-    if obs.empty:
-        raise ValueError("friction map: no valid estimate with a position (does the log carry GNSS_Position?)")
+def observations(out: PathLike) -> pd.DataFrame:
+    """Every valid, positioned wheel sample of the batch results (for inspection; :func:`build`
+    streams them log by log instead)."""
+    parts = [_log_observations(k, rec, df) for k, (rec, df) in enumerate(iter_logs(out, _COLUMNS))]
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=_OBS_COLUMNS)
+
+
+def _check_half_life(half_life_s: Optional[float]) -> None:
     if half_life_s is not None and not half_life_s > 0:
         raise ValueError(f"friction map: half-life {half_life_s!r} s, expected > 0")
-    lat, lon = obs["latitude_deg"].to_numpy(), obs["longitude_deg"].to_numpy()
-    df = obs.copy()
+
+
+def _partials(obs: pd.DataFrame, grid: Grid, newest_t: float, half_life_s: Optional[float]) -> pd.DataFrame:
+    """Per (cell, log) sums: Σw, Σwμ, Σw(σ² + μ²), count, newest t, car. Sums of these over a
+    cell's logs give the cell (so logs can be read one at a time)."""
+    lat, lon = obs["latitude_deg"].to_numpy(float), obs["longitude_deg"].to_numpy(float)
     if isinstance(grid, MetricGrid):
-        grid = grid.with_reference(lat, lon)
-        df["i"], df["j"] = grid.index(lat, lon)
-        keys = ["i", "j"]
+        i, j = grid.index(lat, lon)
+        keys = {"i": i, "j": j}
     else:
-        df["cell"] = grid.cells(lat, lon)
-        keys = ["cell"]
-    t = df["t"].to_numpy()
-    fresh = np.ones(len(df)) if half_life_s is None else np.exp2(-(t.max() - t) / half_life_s)
-    df["w"] = fresh / df["sigma"].to_numpy() ** 2
-    df["wm"] = df["w"] * df["mu"]
-    g = df.groupby(keys, sort=True)
-    cells = g.agg(weight=("w", "sum"), wm=("wm", "sum"), count=("mu", "size"), logs=("log", "nunique"),
-                  cars=("car", "nunique"), last_t=("t", "max")).reset_index()
+        keys = {"cell": grid.cells(lat, lon)}
+    t = obs["t"].to_numpy(float)
+    mu = obs["mu"].to_numpy(float)
+    sigma = obs["sigma"].to_numpy(float)
+    fresh = np.ones(t.size) if half_life_s is None else np.exp2(-(newest_t - t) / half_life_s)
+    w = fresh / sigma ** 2
+    df = pd.DataFrame({**keys, "log": obs["log"].to_numpy(), "car": obs["car"].to_numpy(), "w": w, "wm": w * mu,
+                       "wq": w * (sigma ** 2 + mu ** 2), "t": t})
+    return df.groupby(list(keys) + ["log", "car"], sort=False).agg(
+        weight=("w", "sum"), wm=("wm", "sum"), wq=("wq", "sum"), count=("w", "size"), last_t=("t", "max")).reset_index()
+
+
+def _cells(partials: pd.DataFrame, grid: Grid) -> pd.DataFrame:
+    keys = ["i", "j"] if isinstance(grid, MetricGrid) else ["cell"]
+    cells = partials.groupby(keys, sort=True).agg(
+        weight=("weight", "sum"), wm=("wm", "sum"), wq=("wq", "sum"), count=("count", "sum"),
+        logs=("log", "nunique"), cars=("car", "nunique"), last_t=("last_t", "max")).reset_index()
     cells["mu"] = cells["wm"] / cells["weight"]
-    df = df.merge(cells[keys + ["mu"]].rename(columns={"mu": "cell_mu"}), on=keys)
-    df["spread"] = df["w"] * (df["sigma"] ** 2 + (df["mu"] - df["cell_mu"]) ** 2)
-    spread = df.groupby(keys, sort=True)["spread"].sum().reset_index()
-    cells = cells.merge(spread, on=keys)
-    cells["sigma"] = np.sqrt(cells["spread"] / cells["weight"])
+    # sum w (sigma^2 + (mu_i - mu)^2) / sum w = sum w (sigma^2 + mu_i^2) / sum w - mu^2
+    cells["sigma"] = np.sqrt(np.clip(cells["wq"] / cells["weight"] - cells["mu"] ** 2, 0.0, None))
     cells["sigma_mean"] = cells["sigma"] / np.sqrt(cells["logs"])
-    cells["last_seen_utc"] = [_dt.datetime.fromtimestamp(float(v), tz=_dt.timezone.utc).isoformat() for v in cells["last_t"]]
+    cells["last_seen_utc"] = [_dt.datetime.fromtimestamp(float(v), tz=_dt.timezone.utc).isoformat()
+                              for v in cells["last_t"]]
     if isinstance(grid, MetricGrid):
         east, north = grid.centre_en(cells["i"].to_numpy(), cells["j"].to_numpy())
         clat, clon = geo.to_geodetic(east, north, grid.reference)
@@ -166,8 +177,45 @@ def aggregate(obs: pd.DataFrame, grid: Grid = MetricGrid(), half_life_s: Optiona
         clat = np.radians([c[0] for c in centres])
         clon = np.radians([c[1] for c in centres])
     cells["latitude_deg"], cells["longitude_deg"] = np.degrees(clat), np.degrees(clon)
-    cells = cells.drop(columns=["wm", "spread"])
-    return cells, grid
+    return cells.drop(columns=["wm", "wq"])
+
+
+_NO_DATA = "friction map: no valid estimate with a position (does the log carry GNSS_Position?)"
+
+
+def aggregate(obs: pd.DataFrame, grid: Grid = MetricGrid(), half_life_s: Optional[float] = None):
+    """(cells DataFrame, grid with its reference fixed) from a table of observations (the
+    columns of :func:`observations`). See the module doc for the cell columns."""
+    _check_half_life(half_life_s)
+    if obs.empty:
+        raise ValueError(_NO_DATA)
+    if isinstance(grid, MetricGrid):
+        grid = grid.with_reference(obs["latitude_deg"].to_numpy(float), obs["longitude_deg"].to_numpy(float))
+    newest = float(obs["t"].max())
+    return _cells(_partials(obs, grid, newest, half_life_s), grid), grid
+
+
+def aggregate_results(out: PathLike, grid: Grid = MetricGrid(), half_life_s: Optional[float] = None):
+    """:func:`aggregate` over a batch output directory, one log in memory at a time (a first
+    pass over the ``t`` column finds the newest observation when a half-life is given)."""
+    _check_half_life(half_life_s)
+    newest = -np.inf
+    if half_life_s is not None:
+        for _, df in iter_logs(out, ["t"]):
+            if len(df):
+                newest = max(newest, float(df["t"].max()))
+    partials = []
+    for k, (record, df) in enumerate(iter_logs(out, _COLUMNS)):
+        obs = _log_observations(k, record, df)
+        del df
+        if obs.empty:
+            continue
+        if isinstance(grid, MetricGrid):
+            grid = grid.with_reference(obs["latitude_deg"].to_numpy(float), obs["longitude_deg"].to_numpy(float))
+        partials.append(_partials(obs, grid, newest, half_life_s))
+    if not partials:
+        raise ValueError(_NO_DATA)
+    return _cells(pd.concat(partials, ignore_index=True), grid), grid
 
 
 def to_geojson(cells: pd.DataFrame, grid: Grid) -> Dict:
@@ -234,7 +282,7 @@ def build(out: PathLike, destination: Optional[PathLike] = None, grid: Grid = Me
     from tyrefric.batch import atomic_write_bytes
 
     dest = pathlib.Path(destination) if destination is not None else pathlib.Path(out) / "_map"
-    cells, grid = aggregate(observations(out), grid, half_life_s)
+    cells, grid = aggregate_results(out, grid, half_life_s)
     paths = {"geojson": dest / "friction_map.geojson", "png": dest / "friction_map.png"}
     atomic_write_bytes(paths["geojson"], json.dumps(to_geojson(cells, grid)).encode())
     plot(cells, grid, paths["png"])
