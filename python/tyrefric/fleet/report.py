@@ -27,7 +27,6 @@ UTILISATION_THRESHOLD = 0.8
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
 FAULTS = tuple(f for f in Flag if f & FAULT_FLAGS)
 _COLUMNS = ["t", "vehicle_flags"] + [f"{c}_{w}" for w in WHEELS for c in ("mu_potential", "mu_used", "flags")]
-_HIST_EDGES = np.linspace(0.0, 1.6, 33)
 
 
 @dataclass
@@ -37,7 +36,6 @@ class _Group:
     valid_samples: int = 0
     seconds: float = 0.0         # per wheel, summed over both: 2 x drive time
     high_utilisation_s: float = 0.0
-    mu_hist: np.ndarray = field(default_factory=lambda: np.zeros(_HIST_EDGES.size - 1))
     mu_values: List[np.ndarray] = field(default_factory=list)
     faults: Dict[str, int] = field(default_factory=dict)
 
@@ -47,11 +45,28 @@ def _onsets(mask: np.ndarray, bit: int) -> int:
     return int(on[0]) + int(np.count_nonzero(on[1:] & ~on[:-1])) if on.size else 0
 
 
+def _row(car: str, date: str, g: _Group) -> Dict:
+    mu = np.concatenate(g.mu_values) if g.mu_values else np.zeros(0)
+    q = np.quantile(mu, QUANTILES) if mu.size else np.full(len(QUANTILES), np.nan)
+    return {
+        "car": car, "date": date, "logs": g.logs, "hours": g.seconds / 2 / 3600.0,
+        "valid_share": g.valid_samples / g.samples if g.samples else 0.0,
+        **{f"mu_p{int(round(100 * p)):02d}": float(v) for p, v in zip(QUANTILES, q)},
+        "high_utilisation_s": g.high_utilisation_s / 2,  # wheel-seconds -> seconds (mean of the wheels)
+        "faults": dict(sorted(g.faults.items())),
+    }
+
+
 def summarise(out: PathLike) -> pd.DataFrame:
-    """One row per (car, date). Reads one log at a time."""
-    groups: Dict[Tuple[str, str], _Group] = {}
+    """One row per (car, date). Reads one log at a time; the files come sorted by partition, so
+    a car-day's valid mu values (for exact quantiles) are the most ever held."""
+    rows: List[Dict] = []
+    key, g = None, _Group()
     for record, df in iter_logs(out, _COLUMNS):
-        g = groups.setdefault((record["car"], record["date"]), _Group())
+        if (record["car"], record["date"]) != key:
+            if key is not None:
+                rows.append(_row(*key, g))
+            key, g = (record["car"], record["date"]), _Group()
         g.logs += 1
         dt = 1.0 / float(record["stats"]["rate_hz"])
         union = df["vehicle_flags"].to_numpy(np.uint32).copy()
@@ -67,24 +82,15 @@ def summarise(out: PathLike) -> pd.DataFrame:
             with np.errstate(divide="ignore", invalid="ignore"):
                 util = np.where(mu > 0, used / mu, np.inf)
             g.high_utilisation_s += float(np.count_nonzero(util > UTILISATION_THRESHOLD)) * dt
-            g.mu_hist += np.histogram(mu, bins=_HIST_EDGES)[0]
             g.mu_values.append(mu.astype(np.float32))
         for fault in FAULTS:
             n = _onsets(union, int(fault))
             if n:
                 g.faults[fault.name] = g.faults.get(fault.name, 0) + n
-    rows = []
-    for (car, date), g in sorted(groups.items()):
-        mu = np.concatenate(g.mu_values) if g.mu_values else np.zeros(0)
-        q = np.quantile(mu, QUANTILES) if mu.size else np.full(len(QUANTILES), np.nan)
-        rows.append({
-            "car": car, "date": date, "logs": g.logs, "hours": g.seconds / 2 / 3600.0,
-            "valid_share": g.valid_samples / g.samples if g.samples else 0.0,
-            **{f"mu_p{int(round(100 * p)):02d}": float(v) for p, v in zip(QUANTILES, q)},
-            "high_utilisation_s": g.high_utilisation_s / 2,  # per wheel-second -> drive seconds (mean of wheels)
-            "faults": dict(sorted(g.faults.items())), "_hist": g.mu_hist, "_mu": mu,
-        })
-    return pd.DataFrame(rows)
+    if key is not None:
+        rows.append(_row(*key, g))
+    table = pd.DataFrame(rows)
+    return table.sort_values(["car", "date"], ignore_index=True) if len(table) else table
 
 
 def _save(fig, path: pathlib.Path) -> None:
@@ -110,9 +116,9 @@ def _figures(table: pd.DataFrame, directory: pathlib.Path) -> List[pathlib.Path]
     labels = [f"{r.car}\n{r.date}" for r in table.itertuples()]
     paths = []
     fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(labels)), 4))
-    data = [m if m.size else np.array([np.nan]) for m in table["_mu"]]
-    ax.boxplot(data, whis=(5, 95), showfliers=False)
-    ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=8)
+    stats = [{"med": r.mu_p50, "q1": r.mu_p25, "q3": r.mu_p75, "whislo": r.mu_p05, "whishi": r.mu_p95,
+              "label": label} for r, label in zip(table.itertuples(), labels)]
+    ax.bxp(stats, showfliers=False)  # from the quantiles: the values are not kept
     ax.set_ylabel("valid mu_potential [-] (box: quartiles, whiskers: 5-95 %)")
     ax.set_title("Friction potential per car and day")
     fig.tight_layout()
