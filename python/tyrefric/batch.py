@@ -474,6 +474,17 @@ def _progress(futures, stream: TextIO, started: float) -> None:
             stream.flush()
 
 
+_TEMPORARY = re.compile(r"^\..+\.[0-9a-f]{32}\.tmp$")
+
+
+def _remove_orphans(out: pathlib.Path) -> None:
+    """Temporary files of writers that were killed (a dead worker cannot clean up); run after
+    every task of the batch has finished, so none is still being written. One batch per OUT."""
+    for path in out.glob("car=*/date=*/.*.tmp"):
+        if _TEMPORARY.match(path.name):
+            path.unlink(missing_ok=True)
+
+
 def _failure_text(exc: BaseException) -> str:
     return " ".join(f"{type(exc).__name__}: {exc}".split())
 
@@ -558,6 +569,7 @@ def run(logs: Union[PathLike, Sequence[PathLike]], config: Optional[PathLike], o
         finally:
             for obj in to_close:
                 obj.close()
+    _remove_orphans(out_dir)
     write_failures(out_dir, summary.failed, attempts=1 + retries)
     summary.seconds = time.perf_counter() - started
     atomic_write_bytes(out_dir / "batch_summary.json", json.dumps(summary.as_dict(), indent=2).encode())

@@ -133,6 +133,8 @@ def test_failure_record_and_summary(fleet, batch_out):
 def test_rerun_skips_done_logs_and_force_redoes(fleet, batch_out, capsys):
     out, _ = batch_out
     before = {s: p.stat().st_mtime_ns for s, p in _results(out).items()}
+    orphan = next(iter(_results(out).values())).with_name(f".x.parquet.{'ab' * 16}.tmp")  # a killed writer's
+    orphan.write_bytes(b"PAR1")
     capsys.readouterr()
     status = cli.main(["batch", str(fleet["logs"]), "--config", str(CONFIG), "-o", str(out), "--workers", "2",
                        "--threads"])
@@ -140,6 +142,7 @@ def test_rerun_skips_done_logs_and_force_redoes(fleet, batch_out, capsys):
     assert status == 1  # the corrupt log is tried again and fails again
     assert "19 skipped" in printed and "0 written" in printed
     assert {s: p.stat().st_mtime_ns for s, p in _results(out).items()} == before
+    assert not orphan.exists()
     one = fleet["inputs"][0]
     progress = io.StringIO()
     summary = batch.run([f"file://{one}"], CONFIG, out, workers=1, processes=False, force=True, stream=progress)
