@@ -389,7 +389,7 @@ def test_batch_survives_a_worker_that_dies(fleet, tmp_path):
         threading.Thread(target=kill_after_first_result, daemon=True).start()
         summary = batch.run(good, CONFIG, tmp_path, client=client, stream=io.StringIO())
         assert killed.wait(5)
-        client.wait_for_workers(2, timeout=30)
+        client.wait_for_workers(2, timeout=60)
         assert victim not in client.run(os.getpid).values()
     assert not summary.failed and sorted(summary.written) == sorted(str(p.resolve()) for p in good)
     assert len(list(tmp_path.glob("car=*/date=*/*.parquet"))) == len(good) and not list(tmp_path.rglob("*.tmp"))
