@@ -217,9 +217,10 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
              frame_transforms: Optional[Dict[str, Sequence[sn.FrameTransform]]] = None,
              geometry: Optional[SteeringGeometryForward] = None,
              progress: Optional[Callable[[float], None]] = None, frames: bool = True,
-             record: Optional[Dict[str, np.ndarray]] = None) -> SimResult:
+             record: Optional[Dict[str, np.ndarray]] = None, gnss=None) -> SimResult:
     """Simulate one drive. ``channel_transforms`` / ``frame_transforms`` append extra transforms
-    (faults) to a channel (by column) or a bus (by name) after the configured ones.
+    (faults) to a channel (by column) or a bus (by name) after the configured ones. ``gnss``
+    (a ``tyrefric.sim.gnss.GnssConfig``) adds a position receiver on the vehicle bus.
 
     ``frames=False`` skips encoding the CAN payloads (the sensor DataFrame, which holds the values
     the frames would carry, is the same; no candump log can be written): for large matrices.
@@ -259,6 +260,10 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
 
     frames_wanted = bool(frames)
     plans = bus_plans(config)
+    if gnss is not None:
+        from tyrefric.sim.gnss import add_gnss
+
+        plans.append(add_gnss(gnss, config.buses["vehicle"].interface, channels, truth))
     names = [p.name for p in plans]
     for bus, extra in (frame_transforms or {}).items():
         if bus not in names:
