@@ -18,7 +18,12 @@ int nibble(char c) noexcept {
   return -1;
 }
 
-bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
+// isspace() without the locale: the separators sscanf's ' ' directive skips.
+bool is_space(char c) noexcept { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+// Interface names are printable ASCII (no blanks): anything else is not a name a
+// program can show or match (and a non-UTF-8 byte would not survive into Python).
+bool is_name_char(char c) noexcept { return c > ' ' && c < 0x7F; }
 
 // Reads hex bytes with optional '.' separators from `s` (whole view) into data.
 LineStatus parse_data(std::string_view s, std::uint8_t* data, unsigned max_len, std::uint8_t& length) noexcept {
@@ -104,6 +109,8 @@ const char* to_string(LineStatus status) noexcept {
     case LineStatus::bad_dropcount: return "bad DROPCOUNT line";
     case LineStatus::trailing_garbage: return "unexpected text after the frame";
     case LineStatus::line_too_long: return "line too long";
+    case LineStatus::comment: return "comment";
+    case LineStatus::nul_byte: return "NUL byte in the line (binary data?)";
   }
   return "unknown";
 }
@@ -170,6 +177,10 @@ CandumpRecord parse_candump_line(std::string_view line) noexcept {
   std::size_t i = 0;
   while (i < line.size() && is_space(line[i])) ++i;
   if (i == line.size()) return r;  // blank
+  if (line[i] == '#') {
+    r.status = LineStatus::comment;
+    return r;
+  }
   if (line.compare(i, 11, "DROPCOUNT: ") == 0) return parse_dropcount(line.substr(i));
   r.status = LineStatus::bad_timestamp;
   if (line[i] != '(') return r;
@@ -192,32 +203,34 @@ CandumpRecord parse_candump_line(std::string_view line) noexcept {
   if (frac_digits == 0 || i >= line.size() || line[i] != ')') return r;
   for (std::size_t k = frac_digits; k < 9; ++k) frac *= 10;
   ++i;
-  // ") " then the right-aligned name field.
+  // Blanks, then the name. candump right-aligns names to a common width after ") ": the
+  // width kept for writing counts the padding after that first separator.
   r.status = LineStatus::bad_interface;
-  if (i >= line.size() || line[i] != ' ') return r;
+  if (i >= line.size() || !is_space(line[i])) return r;
   ++i;
   const std::size_t field_start = i;
-  while (i < line.size() && line[i] == ' ') ++i;
+  while (i < line.size() && is_space(line[i])) ++i;
   const std::size_t name_start = i;
-  while (i < line.size() && !is_space(line[i])) ++i;
+  while (i < line.size() && !is_space(line[i])) {
+    if (!is_name_char(line[i])) return r;
+    ++i;
+  }
   if (i == name_start || i >= line.size()) return r;
   r.interface = line.substr(name_start, i - name_start);
   const std::size_t width = i - field_start;
   if (width > 255) return r;
   r.interface_width = static_cast<std::uint8_t>(width);
-  ++i;  // the single space before the frame
+  while (i < line.size() && is_space(line[i])) ++i;
+  if (i >= line.size()) return r;  // a name and no frame
   const std::size_t frame_start = i;
   while (i < line.size() && !is_space(line[i])) ++i;
   const std::string_view frame_text = line.substr(frame_start, i - frame_start);
+  while (i < line.size() && is_space(line[i])) ++i;
   if (i < line.size()) {
-    // optional " R"/" T" direction trailer (candump -x)
-    const std::string_view tail = line.substr(i);
-    if (tail.size() == 2 && tail[0] == ' ' && (tail[1] == 'R' || tail[1] == 'T')) {
-      r.direction = tail[1];
-    } else {
-      r.status = LineStatus::trailing_garbage;
-      return r;
-    }
+    // " R"/" T" direction trailer (candump -x); any other text is ignored, as canplayer does.
+    std::size_t j = i + 1;
+    while (j < line.size() && is_space(line[j])) ++j;
+    if (j == line.size() && (line[i] == 'R' || line[i] == 'T')) r.direction = line[i];
   }
   r.status = parse_frame_text(frame_text, r.frame);
   if (r.status != LineStatus::frame) return r;
@@ -296,7 +309,7 @@ CandumpParseError::CandumpParseError(std::string path, std::uint64_t line, LineS
       status_(status) {}
 
 CandumpReader::CandumpReader(const std::string& path, CandumpReaderOptions options)
-    : path_(path), options_(options), line_(4096) {
+    : path_(path), options_(options), buf_(1 << 16) {
   // gzopen reads plain files transparently, so one path serves both.
   gzFile gz = gzopen(path.c_str(), "rb");
   if (!gz) {
@@ -323,35 +336,98 @@ std::uint8_t CandumpReader::bus_index(std::string_view name) {
   return static_cast<std::uint8_t>(interfaces_.size() - 1);
 }
 
-bool CandumpReader::next(CandumpRecord& record) {
+bool CandumpReader::next_line(std::string_view& line, bool& too_long) {
   auto* gz = static_cast<gzFile>(gz_);
+  too_long = false;
   for (;;) {
-    char* got = gzgets(gz, line_.data(), static_cast<int>(line_.size()));
-    if (!got) {
+    // Lines are cut at '\n' only (a NUL is an ordinary byte here, found later).
+    const char* start = buf_.data() + begin_;
+    const auto* nl = static_cast<const char*>(std::memchr(start, '\n', end_ - begin_));
+    if (nl) {
+      const std::size_t len = static_cast<std::size_t>(nl - start) + 1;
+      begin_ += len;
+      too_long = len > kMaxCandumpLine;
+      line = std::string_view(start, len);
+      return true;
+    }
+    if (end_ - begin_ >= kMaxCandumpLine) {
+      // Longer than any valid line: drop it up to its newline, one bad line.
+      too_long = true;
+      begin_ = end_ = 0;
+      for (;;) {
+        const int n = eof_ ? 0 : gzread(gz, buf_.data(), static_cast<unsigned>(buf_.size()));
+        if (n <= 0) {
+          eof_ = true;
+          line = std::string_view();
+          return true;
+        }
+        const auto* p = static_cast<const char*>(std::memchr(buf_.data(), '\n', static_cast<std::size_t>(n)));
+        if (p) {
+          begin_ = static_cast<std::size_t>(p - buf_.data()) + 1;
+          end_ = static_cast<std::size_t>(n);
+          line = std::string_view();
+          return true;
+        }
+      }
+    }
+    if (eof_) {
+      if (begin_ == end_) return false;
+      line = std::string_view(start, end_ - begin_);  // last line without a newline
+      begin_ = end_;
+      return true;
+    }
+    // Keep the partial line at the front and fill up behind it.
+    if (begin_ > 0) {
+      std::memmove(buf_.data(), start, end_ - begin_);
+      end_ -= begin_;
+      begin_ = 0;
+    }
+    const int n = gzread(gz, buf_.data() + end_, static_cast<unsigned>(buf_.size() - end_));
+    if (n < 0) {
       int err = 0;
       const char* msg = gzerror(gz, &err);
-      if (err != Z_OK && err != Z_STREAM_END) {
-        // A truncated gzip stream is a bad last line, not a crash.
-        ++stats_.bad_lines;
-        if (options_.strict) throw std::runtime_error("candump log '" + path_ + "': " + msg);
-      }
+      // A truncated gzip stream is a bad last line, not a crash.
+      ++stats_.bad_lines;
+      eof_ = true;
+      begin_ = end_ = 0;
+      if (options_.strict) throw std::runtime_error("candump log '" + path_ + "': " + msg);
       return false;
     }
-    ++stats_.lines;
-    std::size_t len = std::strlen(got);
-    LineStatus status;
-    if (len > 0 && got[len - 1] != '\n' && !gzeof(gz)) {
-      // Longer than any valid line: drop the rest of it.
-      int c;
-      while ((c = gzgetc(gz)) != -1 && c != '\n') {
+    if (n == 0) {
+      int err = 0;
+      gzerror(gz, &err);
+      if (err != Z_OK && err != Z_STREAM_END) {
+        ++stats_.bad_lines;
+        if (options_.strict) throw std::runtime_error("candump log '" + path_ + "': read failed");
       }
+      eof_ = true;
+    }
+    end_ += static_cast<std::size_t>(n > 0 ? n : 0);
+  }
+}
+
+bool CandumpReader::next(CandumpRecord& record) {
+  for (;;) {
+    std::string_view text;
+    bool too_long = false;
+    if (!next_line(text, too_long)) return false;
+    ++stats_.lines;
+    LineStatus status;
+    if (too_long) {
       status = LineStatus::line_too_long;
       record = CandumpRecord{};
+    } else if (std::memchr(text.data(), '\0', text.size())) {
+      status = LineStatus::nul_byte;
+      record = CandumpRecord{};
     } else {
-      record = parse_candump_line(std::string_view(got, len));
+      record = parse_candump_line(text);
       status = record.status;
     }
     if (status == LineStatus::blank) continue;
+    if (status == LineStatus::comment) {
+      ++stats_.comment_lines;
+      continue;
+    }
     if (status != LineStatus::frame && status != LineStatus::dropcount) {
       ++stats_.bad_lines;
       if (options_.strict) throw CandumpParseError(path_, stats_.lines, status);

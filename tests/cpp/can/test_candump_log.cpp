@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "tyrefric/can/candump_log.hpp"
 
@@ -120,7 +121,89 @@ TEST(CandumpLine, BadLinesAreClassified) {
   EXPECT_EQ(parse_candump_line("(1.0) can0 123#001").status, LineStatus::bad_data);     // odd digits
   EXPECT_EQ(parse_candump_line("(1.0) can0 123#112233445566778899").status, LineStatus::bad_data);
   EXPECT_EQ(parse_candump_line("(1.0) can0 123#R9").status, LineStatus::bad_remote);
-  EXPECT_EQ(parse_candump_line("(1.0) can0 123#00 junk").status, LineStatus::trailing_garbage);
+}
+
+// canplayer reads a line with sscanf("(%llu.%llu) %s %s"): any run of blanks separates the
+// fields and text after the frame is ignored; lib.c's parse_canframe reads the frame.
+TEST(CandumpLine, BlanksAndTrailingTextAsCanplayer) {
+  for (const char* line : {"(1.000000) can0 123#00 junk", "(1.000000)\tcan0\t123#00", "(1.000000) can0  123#00",
+                           "(1.000000) can0 123#00 ", "(1.000000) can0 123#00\t\r\n", "  (1.000000) can0 123#00"}) {
+    const auto r = parse_candump_line(line);
+    ASSERT_EQ(r.status, LineStatus::frame) << line;
+    EXPECT_EQ(r.interface, "can0") << line;
+    EXPECT_EQ(r.frame.id, 0x123u) << line;
+    EXPECT_EQ(r.frame.length, 1u) << line;
+    EXPECT_EQ(r.direction, 0) << line;
+  }
+  EXPECT_EQ(parse_candump_line("(1.000000) can0 123#00 R ").direction, 'R');
+  EXPECT_EQ(parse_candump_line("(1.000000) can0 123#00 Rx").direction, 0);
+  EXPECT_EQ(parse_candump_line("# candump header").status, LineStatus::comment);
+  EXPECT_EQ(parse_candump_line("  # indented comment").status, LineStatus::comment);
+  EXPECT_EQ(parse_candump_line("(1.000000)can0 123#00").status, LineStatus::bad_interface);
+  EXPECT_EQ(parse_candump_line("(1.000000) can0").status, LineStatus::bad_interface);
+  EXPECT_EQ(parse_candump_line("(1.000000) can\xE9 123#00").status, LineStatus::bad_interface);  // not ASCII
+}
+
+// NUL bytes: the line holding one is one bad line; the lines around it are unaffected.
+TEST(CandumpReader, NulBytesMakeOneBadLineEach) {
+  const auto path = temp_path("nul.log");
+  std::string text = "(1.000000) can0 123#00\n";
+  text += '\0';  // line 2 starts with a NUL
+  text += "(1.000001) can0 123#01\n(1.000002) can0 1";
+  text += '\0';  // and line 3 holds one
+  text += "23#02\n(1.000003) can0 123#03\n";
+  write_text(path, text);
+  CandumpReader reader(path);
+  CandumpRecord r;
+  std::vector<std::uint8_t> got;
+  while (reader.next(r)) got.push_back(r.frame.data[0]);
+  EXPECT_EQ(got, (std::vector<std::uint8_t>{0x00, 0x03}));
+  EXPECT_EQ(reader.stats().lines, 4u);
+  EXPECT_EQ(reader.stats().bad_lines, 2u);
+  ASSERT_EQ(reader.errors().size(), 2u);
+  EXPECT_EQ(reader.errors()[0].line, 2u);
+  EXPECT_EQ(reader.errors()[0].status, LineStatus::nul_byte);
+  EXPECT_EQ(reader.errors()[1].line, 3u);
+}
+
+// Comments are not errors, also not in strict mode; a log whose lines end in a blank reads.
+TEST(CandumpReader, CommentsAndTrailingBlanksInStrictMode) {
+  const auto path = temp_path("comments.log");
+  write_text(path, "# recorded with candump -l\n(1.000000) can0 123#00 \n(1.000001) can0 123#01 \n");
+  CandumpReader reader(path, {true, 10});
+  CandumpRecord r;
+  int frames = 0;
+  while (reader.next(r)) ++frames;
+  EXPECT_EQ(frames, 2);
+  EXPECT_EQ(reader.stats().comment_lines, 1u);
+  EXPECT_EQ(reader.stats().bad_lines, 0u);
+}
+
+// Lines far longer than the read buffer, and a file larger than it, come out right.
+TEST(CandumpReader, LongFilesAndLinesAcrossBufferRefills) {
+  const auto path = temp_path("big.log");
+  std::string text;
+  for (int k = 0; k < 20000; ++k) {
+    char line[64];
+    std::snprintf(line, sizeof line, "(%d.000000) can0 123#%02X\n", k, k & 0xFF);
+    text += line;
+    if (k == 7000) text += "(1.0) can0 123#" + std::string(70000, '0') + "\n";
+  }
+  write_text(path, text);
+  CandumpReader reader(path);
+  CandumpRecord r;
+  int frames = 0;
+  bool in_order = true;
+  while (reader.next(r)) {
+    in_order = in_order && r.frame.t_ns == static_cast<std::int64_t>(frames) * 1000000000 &&
+               r.frame.data[0] == (frames & 0xFF);
+    ++frames;
+  }
+  EXPECT_EQ(frames, 20000);
+  EXPECT_TRUE(in_order);
+  ASSERT_EQ(reader.errors().size(), 1u);
+  EXPECT_EQ(reader.errors()[0].status, LineStatus::line_too_long);
+  EXPECT_EQ(reader.errors()[0].line, 7002u);
 }
 
 TEST(CandumpFormat, MatchesCanUtilsSprintCanframe) {

@@ -11,10 +11,13 @@
 //   DROPCOUNT: dropped 3 CAN frames on 'can0' socket (total drops 7)
 //
 // Data bytes may be separated by '.'; an optional trailing " R"/" T" (rx/tx, candump -x)
-// is kept. Reading is streaming and tolerant: a bad line is counted with its line
-// number and skipped, unless the reader is strict. gzip-compressed files are read
-// transparently. Writing reproduces can-utils' own output byte for byte.
-// CAN XL lines are not supported (reported as bad lines).
+// is kept. Fields are separated by any run of blanks (spaces, tabs), and text after the
+// frame is ignored, as canplayer's sscanf("(%llu.%llu) %s %s") does; lines whose first
+// non-blank character is '#' are comments. Reading is streaming and tolerant: a bad line
+// is counted with its line number and skipped, unless the reader is strict. gzip-compressed
+// files are read transparently. Writing reproduces can-utils' own output byte for byte.
+// CAN XL lines are not supported (reported as bad lines). docs/can.md lists every
+// difference from can-utils and python-can.
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
@@ -38,8 +41,10 @@ enum class LineStatus : std::uint8_t {
   bad_remote = 7,      // malformed R<len>
   bad_raw_dlc = 8,     // malformed _<dlc> suffix
   bad_dropcount = 9,   // malformed DROPCOUNT line
-  trailing_garbage = 10,
+  trailing_garbage = 10,  // reserved: text after the frame is ignored (as canplayer does)
   line_too_long = 11,
+  comment = 12,           // first non-blank character '#': ignored, not an error
+  nul_byte = 13,          // a NUL byte in the line (binary data, not a text log)
 };
 
 const char* to_string(LineStatus status) noexcept;
@@ -86,6 +91,7 @@ struct CandumpStats {
   std::uint64_t kernel_drops = 0;     // sum of DROPCOUNT "dropped"
   std::uint64_t bad_lines = 0;
   std::uint64_t time_reversals = 0;   // frames stamped earlier than the previous frame
+  std::uint64_t comment_lines = 0;    // '#' lines (ignored)
 };
 
 // Thrown by a strict reader on the first bad line.
@@ -104,6 +110,9 @@ struct CandumpReaderOptions {
   bool strict = false;               // throw CandumpParseError on the first bad line
   std::size_t max_kept_errors = 1000;  // line errors kept for reporting (all are counted)
 };
+
+// Lines longer than this are bad lines (line_too_long), whatever they hold.
+constexpr std::size_t kMaxCandumpLine = 4096;
 
 // Streaming reader over a file (plain or gzip). Each interface name gets a bus index in
 // order of first appearance (or as registered with add_interface before reading), which
@@ -129,10 +138,15 @@ class CandumpReader {
  private:
   std::uint8_t bus_index(std::string_view name);
 
+  // The next '\n'-terminated line (or the unterminated last one) in buf_; false at end.
+  bool next_line(std::string_view& line, bool& too_long);
+
   std::string path_;
   CandumpReaderOptions options_;
   void* gz_ = nullptr;  // gzFile
-  std::vector<char> line_;
+  std::vector<char> buf_;  // read buffer, allocated once: lines are cut out of it in place
+  std::size_t begin_ = 0, end_ = 0;
+  bool eof_ = false;
   std::vector<std::string> interfaces_;
   std::vector<LineError> errors_;
   CandumpStats stats_;
