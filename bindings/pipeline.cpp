@@ -127,6 +127,8 @@ py::dict replay_logs(const estimator::EstimatorConfig& cfg, const std::vector<st
   stats["kernel_drops"] = r.stats().kernel_drops;
   stats["unknown_interface"] = r.stats().unknown_interface;
   stats["bad_line_examples"] = r.error_lines();
+  stats["interfaces_seen"] = r.interfaces_seen();
+  stats["lines"] = r.lines();
   return d;
 }
 
@@ -183,6 +185,66 @@ py::dict run_frames(const estimator::EstimatorConfig& cfg, py::array_t<std::int6
   return result(cfg, p, out);
 }
 
+// A pipeline fed one frame at a time (python-can bus or an endless iterator): each push
+// returns the estimates whose ticks that frame's time stamp completed.
+class FrameStream {
+ public:
+  explicit FrameStream(const estimator::EstimatorConfig& cfg) : cfg_(cfg), p_(cfg_) {}
+
+  py::list push(std::int64_t t_ns, int bus, std::uint32_t id, bool extended, int kind, bool fd, py::bytes data) {
+    can::Frame f;
+    f.t_ns = t_ns;
+    f.id = id;
+    f.extended = extended;
+    f.kind = kind == 2 ? can::FrameKind::error : kind == 1 ? can::FrameKind::remote : can::FrameKind::data;
+    f.fd = fd;
+    f.bus = bus >= 0 && static_cast<std::size_t>(bus) < p_.bus_count() ? static_cast<std::uint8_t>(bus)
+                                                                       : pipeline::CandumpReplay::kUnknownBus;
+    f.clock = can::ClockDomain::file;
+    const std::string payload = data;
+    const std::size_t n = std::min<std::size_t>(payload.size(), fd ? 64 : 8);
+    f.length = static_cast<std::uint8_t>(n);
+    if (f.kind != can::FrameKind::remote) std::memcpy(f.data.data(), payload.data(), n);
+    if (!any_ || t_ns > last_) last_ = t_ns;
+    any_ = true;
+    Collector out;
+    p_.push(f, [&](const pipeline::Estimate& e) noexcept { out(e); });
+    return rows(out);
+  }
+  // Runs the ticks up to the last time stamp seen (end of input).
+  py::list finish() {
+    Collector out;
+    if (any_) p_.advance_to(last_, [&](const pipeline::Estimate& e) noexcept { out(e); });
+    return rows(out);
+  }
+  py::dict stats() const { return stats_dict(cfg_, p_); }
+
+ private:
+  static py::list rows(const Collector& out) {
+    py::list list;
+    for (std::size_t k = 0; k < out.stale.size(); ++k) {
+      py::tuple row(kFloatColumnCount + kFlagColumnCount + 1);
+      std::size_t j = 0;
+      for (std::size_t i = 0; i < kFloatColumnCount; ++i) row[j++] = out.floats[i][k];
+      for (std::size_t i = 0; i < kFlagColumnCount; ++i) row[j++] = out.flags[i][k];
+      row[j] = out.stale[k];
+      list.append(row);
+    }
+    return list;
+  }
+  estimator::EstimatorConfig cfg_;
+  pipeline::CanEstimatorPipeline p_;
+  std::int64_t last_ = 0;
+  bool any_ = false;
+};
+
+py::list can_buses(const estimator::EstimatorConfig& cfg) {
+  if (!cfg.can) throw std::invalid_argument("configuration " + cfg.source + ": no [can] section");
+  py::list out;
+  for (const auto& b : cfg.can->buses) out.append(py::make_tuple(b.name, b.interface));
+  return out;
+}
+
 }  // namespace
 
 void bind_pipeline(py::module_& m) {
@@ -191,6 +253,14 @@ void bind_pipeline(py::module_& m) {
   m.def("run_frames", &run_frames, py::arg("config"), py::arg("t_ns"), py::arg("bus"), py::arg("bus_names"),
         py::arg("ids"), py::arg("extended"), py::arg("kind"), py::arg("fd"), py::arg("data"), py::arg("lengths"),
         "Frame arrays (e.g. from python-can messages) through the C++ pipeline.");
+  m.def("can_buses", &can_buses, py::arg("config"), "[(bus name, interface)] of [can.buses], in bus-index order.");
+  py::class_<FrameStream>(m, "FrameStream", "The pipeline fed frame by frame (streaming replay).")
+      .def(py::init<const estimator::EstimatorConfig&>(), py::arg("config"))
+      .def("push", &FrameStream::push, py::arg("t_ns"), py::arg("bus"), py::arg("id"), py::arg("extended"),
+           py::arg("kind"), py::arg("fd"), py::arg("data"),
+           "Feed one frame (bus = configured bus index, -1 = none); returns the estimate rows it completed.")
+      .def("finish", &FrameStream::finish, "Run the ticks up to the last time stamp; returns their rows.")
+      .def("stats", &FrameStream::stats);
   std::vector<std::string> names;
   for (std::size_t i = 0; i < kFloatColumnCount + kFlagColumnCount; ++i) names.emplace_back(pipeline::estimate_column_name(i));
   m.attr("OUTPUT_COLUMNS") = names;

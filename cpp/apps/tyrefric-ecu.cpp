@@ -9,6 +9,7 @@
 // SIGTERM stop the loop; a summary goes to stderr. Everything is set up before the loop;
 // the loop itself (poll/read, decode, supervise, estimate, write) allocates nothing.
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -45,6 +46,86 @@ void on_signal(int) { g_stop = 1; }
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
+};
+
+// A file argument that cannot be used (missing, a directory, an input as output, an
+// unusable log): one line, exit 2, nothing written.
+struct FileError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// --replay LOG: an existing file that is not a directory (FIFOs and devices are fine).
+void require_input_file(const std::string& arg, const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw FileError(arg + " '" + path + "': cannot open: " + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw FileError(arg + " '" + path + "': is a directory, expected a candump log");
+  if (::access(path.c_str(), R_OK) != 0) throw FileError(arg + " '" + path + "': cannot read: " + std::strerror(errno));
+}
+
+// An output must not be one of the inputs: the same device and inode catches the same
+// path, a symlink and a hard link alike.
+void require_not_input(const std::string& arg, const std::string& out,
+                       const std::vector<std::pair<std::string, std::string>>& inputs) {
+  struct stat so {};
+  if (::stat(out.c_str(), &so) != 0) return;  // does not exist yet: cannot be an input
+  if (S_ISDIR(so.st_mode)) throw FileError(arg + " '" + out + "': is a directory, expected a file name");
+  for (const auto& [what, in] : inputs) {
+    struct stat si {};
+    if (::stat(in.c_str(), &si) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino) {
+      throw FileError(arg + " '" + out + "': is the input " + what + " '" + in + "'; refusing to overwrite it");
+    }
+  }
+}
+
+std::string parent_dir(const std::string& path) {
+  const auto slash = path.rfind('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+// An output written beside its target and renamed over it on success, so a failed run
+// leaves neither a partial file nor a truncated old one. The mode is what fopen("w")
+// would give: an existing file's, else 0666 & ~umask.
+class StagedFile {
+ public:
+  StagedFile(const std::string& arg, const std::string& target) : target_(target) {
+    const std::string dir = parent_dir(target);
+    struct stat sd {};
+    if (::stat(dir.c_str(), &sd) != 0 || !S_ISDIR(sd.st_mode)) {
+      throw FileError(arg + " '" + target + "': folder '" + dir + "' does not exist");
+    }
+    std::string name = target.substr(target.rfind('/') == std::string::npos ? 0 : target.rfind('/') + 1);
+    tmp_ = (dir == "." && target.find('/') == std::string::npos ? std::string() : dir + "/") + "." + name + ".XXXXXX";
+    const int fd = ::mkstemp(tmp_.data());
+    if (fd < 0) throw FileError(arg + " '" + target + "': cannot create a file in '" + dir + "': " + std::strerror(errno));
+    struct stat st {};
+    mode_t mode;
+    if (::stat(target.c_str(), &st) == 0) {
+      mode = st.st_mode & 07777;
+    } else {
+      const mode_t mask = ::umask(0);
+      ::umask(mask);
+      mode = 0666 & ~mask;
+    }
+    ::fchmod(fd, mode);
+    ::close(fd);
+  }
+  ~StagedFile() {
+    if (!committed_) ::unlink(tmp_.c_str());
+  }
+  StagedFile(const StagedFile&) = delete;
+  StagedFile& operator=(const StagedFile&) = delete;
+  const std::string& path() const noexcept { return tmp_; }
+  void commit() {
+    if (::rename(tmp_.c_str(), target_.c_str()) != 0) {
+      throw FileError("'" + target_ + "': cannot rename the finished file into place: " + std::strerror(errno));
+    }
+    committed_ = true;
+  }
+
+ private:
+  std::string target_, tmp_;
+  bool committed_ = false;
 };
 
 const char* kUsage =
@@ -251,18 +332,77 @@ void print_summary(const estimator::EstimatorConfig& cfg, const pipeline::CanEst
   }
 }
 
+// "no frame of the log is on a configured bus", with what the log holds and what the
+// configuration expects, so a wrong interface name is obvious.
+std::string unusable_log_message(const std::vector<pipeline::ReplayLog>& logs, const pipeline::CandumpReplay& replay,
+                                 const can::CanConfig& cc) {
+  std::string files;
+  for (const auto& l : logs) files += (files.empty() ? "'" : ", '") + l.path + "'";
+  std::string found;
+  for (const auto& n : replay.interfaces_seen()) found += (found.empty() ? "" : ", ") + n;
+  std::string configured;
+  for (const auto& b : cc.buses) {
+    configured += (configured.empty() ? "" : ", ") + b.name + (b.interface.empty() ? "" : " (" + b.interface + ")");
+  }
+  const auto& st = replay.stats();
+  std::string what;
+  if (st.frames == 0) {
+    what = replay.lines() == 0 ? "the log is empty" : "no frame could be read (" + std::to_string(st.bad_lines) +
+                                                         " bad lines: not a candump log?)";
+  } else {
+    what = "no frame is on a configured bus (" + std::to_string(st.frames) + " frames on interfaces " + found + ")";
+  }
+  return "--replay " + files + ": " + what + "; configured buses: " + configured;
+}
+
 int run(const Options& o) {
+  require_input_file("--config", o.config);
   const estimator::EstimatorConfig cfg = estimator::load_config(o.config, o.dbc_dir);
   if (!cfg.can) throw UsageError("--config '" + o.config + "': the file has no [can] section");
   pipeline::CanEstimatorPipeline pipe(cfg);
   const can::CanConfig& cc = *cfg.can;
+  const bool replaying = o.can.empty();
 
-  // Outputs, all opened before the loop.
+  // Every input, so that no output can be one of them.
+  std::vector<std::pair<std::string, std::string>> inputs{{"--config", o.config}};
+  std::vector<pipeline::ReplayLog> logs;
+  if (replaying) {
+    logs = o.replay.empty() ? pipeline::logs_by_bus_name(cc, o.replay_by_bus)
+                            : std::vector<pipeline::ReplayLog>{pipeline::ReplayLog{o.replay, -1}};
+    for (const auto& l : logs) {
+      require_input_file("--replay", l.path);
+      inputs.emplace_back("--replay", l.path);
+    }
+  }
+  for (const auto& b : cc.buses) {
+    for (const auto& d : b.dbc_paths) inputs.emplace_back("DBC", d);
+  }
+  if (!o.output.empty()) require_not_input("--output", o.output, inputs);
+  if (!o.tx_log.empty()) {
+    require_not_input("--tx-log", o.tx_log, inputs);
+    require_not_input("--tx-log", o.tx_log, {{"--output", o.output}});
+    if (o.tx_log == o.output) throw FileError("--tx-log '" + o.tx_log + "': is also --output");
+  }
+
+  // Outputs, all opened before the loop. A replay writes them beside their targets and
+  // renames them in at the end; live output goes straight to the file (it may run for days).
   std::FILE* out = stdout;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> out_file(nullptr, &std::fclose);
+  std::unique_ptr<StagedFile> staged_output, staged_tx_log;
   if (!o.output.empty()) {
-    out_file.reset(std::fopen(o.output.c_str(), "w"));
-    if (!out_file) throw UsageError("--output '" + o.output + "': cannot open for writing: " + std::strerror(errno));
+    std::string path = o.output;
+    if (replaying) {
+      staged_output = std::make_unique<StagedFile>("--output", o.output);
+      path = staged_output->path();
+    } else {
+      const std::string dir = parent_dir(o.output);
+      struct stat sd {};
+      if (::stat(dir.c_str(), &sd) != 0 || !S_ISDIR(sd.st_mode)) {
+        throw FileError("--output '" + o.output + "': folder '" + dir + "' does not exist");
+      }
+    }
+    out_file.reset(std::fopen(path.c_str(), "w"));
+    if (!out_file) throw FileError("--output '" + o.output + "': cannot open for writing: " + std::strerror(errno));
     out = out_file.get();
   }
   pipeline::CsvEstimateWriter csv(out);  // header once every input is open (no header on failure)
@@ -278,7 +418,14 @@ int run(const Options& o) {
     const std::string path = dbc_dir.empty() ? pipeline::installed_output_dbc_path() : dbc_dir + "/estimator_output.dbc";
     encoder = std::make_unique<pipeline::EstimateFrameEncoder>(can::load_dbc(path));
     if (!o.tx.empty()) tx = std::make_unique<CanTransmitter>(o.tx);
-    if (!o.tx_log.empty()) tx_log = std::make_unique<can::CandumpWriter>(o.tx_log);
+    if (!o.tx_log.empty()) {
+      std::string path = o.tx_log;
+      if (replaying) {
+        staged_tx_log = std::make_unique<StagedFile>("--tx-log", o.tx_log);
+        path = staged_tx_log->path();
+      }
+      tx_log = std::make_unique<can::CandumpWriter>(path);
+    }
   }
   const std::string tx_name = o.tx.empty() ? std::string("tx") : o.tx;
   std::uint64_t tx_log_frames = 0;
@@ -351,13 +498,6 @@ int run(const Options& o) {
     std::fflush(out);
     print_summary(cfg, pipe, nullptr, tx.get(), tx_log_frames, g_stop != 0);
   } else {
-    const std::vector<pipeline::ReplayLog> logs =
-        o.replay.empty() ? pipeline::logs_by_bus_name(cc, o.replay_by_bus)
-                         : std::vector<pipeline::ReplayLog>{pipeline::ReplayLog{o.replay, -1}};
-    for (const auto& l : logs) {
-      if (std::FILE* f = std::fopen(l.path.c_str(), "rb")) std::fclose(f);
-      else throw UsageError("--replay '" + l.path + "': cannot open: " + std::strerror(errno));
-    }
     pipeline::CandumpReplay replay(logs, cc);
     csv.write_header();
     can::Frame frame;
@@ -391,12 +531,24 @@ int run(const Options& o) {
     }
     if (any && !g_stop) pipe.advance_to(last_ns, sink);
     std::fflush(out);
+    if (!g_stop && pipe.counters().frames_per_bus.size() == cc.buses.size()) {
+      std::uint64_t taken = 0;
+      for (const auto n : pipe.counters().frames_per_bus) taken += n;
+      if (taken == 0) throw FileError(unusable_log_message(logs, replay, cc));
+    }
     print_summary(cfg, pipe, &replay, tx.get(), tx_log_frames, g_stop != 0);
   }
   if (write_failed) {
     std::fprintf(stderr, "tyrefric-ecu: writing the CSV failed (disk full or closed pipe)\n");
     return 1;
   }
+  if (tx_log) tx_log->close();
+  if (out_file) {
+    std::FILE* f = out_file.release();
+    if (std::fclose(f) != 0) throw FileError("--output '" + o.output + "': write failed: " + std::strerror(errno));
+  }
+  if (staged_output) staged_output->commit();
+  if (staged_tx_log) staged_tx_log->commit();
   return 0;
 }
 
@@ -406,7 +558,10 @@ int main(int argc, char** argv) {
   try {
     return run(parse_args(argc, argv));
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "tyrefric-ecu: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "tyrefric-ecu: %s (see tyrefric-ecu --help)\n", e.what());
+    return 2;
+  } catch (const FileError& e) {
+    std::fprintf(stderr, "tyrefric-ecu: %s\n", e.what());
     return 2;
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "tyrefric-ecu: configuration: %s\n", e.what());

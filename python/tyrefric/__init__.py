@@ -8,11 +8,11 @@ from tyrefric._core import __version__
 from tyrefric import brush, can, characteristic, geometry, magic_formula, vehicle
 from tyrefric.config import ConfigError, EstimatorConfig, config_from_mapping, default_config_path, load_config
 from tyrefric.estimator import Estimator, Flag, decode_flags
-from tyrefric.pipeline import replay, replay_messages
+from tyrefric.pipeline import UnusableLogError, iter_estimates, replay, replay_messages, replay_stream
 
 __all__ = [
     "__version__", "brush", "can", "characteristic", "geometry", "magic_formula", "vehicle",
     "ConfigError", "EstimatorConfig", "config_from_mapping", "default_config_path", "load_config",
     "Estimator", "Flag", "decode_flags",
-    "replay", "replay_messages",
+    "UnusableLogError", "iter_estimates", "replay", "replay_messages", "replay_stream",
 ]

@@ -218,11 +218,17 @@ def decode(frames: Union[Mapping[str, Any], pd.DataFrame, Iterable[Any]], dbc: D
 
 
 def read_log(path: PathLike, dbc: DbcLike) -> pd.DataFrame:
-    """Decode any log python-can reads (ASC, BLF, TRC, MF4, CSV, candump) through the C++ decoder."""
-    import can  # python-can
+    """Decode a CAN log through the C++ decoder, the reader chosen by the file name as
+    :func:`tyrefric.replay` does: candump text (``.log``, ``.gz``, anything else) by the C++
+    reader (:func:`read_candump`), ``.asc``/``.blf``/``.trc``/``.mf4`` by python-can. The
+    ``bus`` column holds the interface name (candump) or python-can's channel."""
+    from tyrefric.pipeline import log_format, read_messages
 
-    with can.LogReader(os.fspath(path)) as reader:
-        return decode(reader, dbc)
+    if log_format(path) == "candump":
+        from tyrefric import _files
+
+        return read_candump(_files.input_file(path, "CAN log"), dbc)
+    return decode(read_messages(path), dbc)
 
 
 __all__ = [

@@ -3,14 +3,40 @@
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import pathlib
 import sys
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence
+
+from tyrefric import _files
+
+# Longest simulated drive [s]: the simulator holds every sample in memory (a 1e9 s drive
+# would need terabytes); longer campaigns are several drives.
+MAX_DURATION_S = 600.0
+
+
+class CommandError(ValueError):
+    """A bad argument or file: printed as one line, exit 2."""
+
+
+def _positive_duration(value: Optional[float], what: str, maximum: float = MAX_DURATION_S) -> None:
+    if value is None:
+        return
+    if not math.isfinite(value) or value <= 0.0 or value > maximum:
+        raise CommandError(f"{what} {value!r}: expected a number of seconds with 0 < {what.lstrip('-')} <= {maximum:g}")
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
     from tyrefric.sim import demo
+    from tyrefric.sim.scenarios import SCENARIOS
 
+    scale = args.duration_scale
+    if not math.isfinite(scale) or scale <= 0.0:
+        raise CommandError(f"--duration-scale {scale!r}: expected a positive number")
+    for drive in args.drives or demo.DRIVES:
+        _positive_duration(SCENARIOS[drive].duration_s * scale, "--duration-scale x the drive's duration")
+    _files.output_dir(args.output, "-o")
     demo.run_demo(pathlib.Path(args.output), args.drives or demo.DRIVES, duration_scale=args.duration_scale,
                   figures=not args.no_figures)
     return 0
@@ -21,24 +47,90 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from tyrefric.sim.config import load_sim_config
     from tyrefric.sim.run import simulate
 
-    config = load_sim_config(args.config) if args.config else load_sim_config()
+    _positive_duration(args.duration, "--duration")
+    if args.config:
+        _files.input_file(args.config, "--config")
+    out = _files.output_dir(args.output, "-o")
+    inputs = [("--config", args.config)] if args.config else []
+    if out.is_dir():
+        for name in ("sensors.csv", "truth.csv", "can.log"):
+            _files.output_file(out / name, "-o", inputs)
+    try:
+        config = load_sim_config(args.config) if args.config else load_sim_config()
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise CommandError(f"--config '{args.config}': {err}") from None
     with ProgressBar(f"simulate {args.scenario}") as bar:
         result = simulate(args.scenario, config, duration_s=args.duration, seed=args.seed, tyre_model=args.tyre,
                           progress=bar.sub(0.0, 0.9))
-        paths = result.write(args.output)
+        paths = _write_into(out, result.write)
     for name, path in paths.items():
         print(f"{name}: {path}")
     return 0
 
 
-def _cmd_evaluate(args: argparse.Namespace) -> int:
+def _write_into(out: pathlib.Path, write) -> dict:
+    """``write(folder)`` into a temporary folder inside ``out``, then each file renamed into
+    ``out``: a failure leaves neither partial files nor a new empty ``out``."""
+    import shutil
+    import tempfile
+
+    created = not out.exists()
+    out.mkdir(exist_ok=True)
+    tmp = tempfile.mkdtemp(prefix=".tyrefric.", dir=str(out))
+    try:
+        paths = write(tmp)
+        final = {}
+        for name, path in paths.items():
+            target = out / pathlib.Path(path).name
+            os.replace(path, target)
+            final[name] = target
+        return final
+    except BaseException:
+        if created:
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _read_table(path: str, what: str, needs: Sequence[str], other_kind: Sequence[str], other_name: str):
+    """A CSV with rows and the columns ``needs``; a file with ``other_kind`` columns
+    instead is named as the other argument (swapped arguments)."""
     import pandas as pd
 
+    _files.input_file(path, what)
+    try:
+        frame = pd.read_csv(path)
+    except pd.errors.EmptyDataError:
+        raise CommandError(f"{what} '{path}': empty file, expected a CSV table") from None
+    except (pd.errors.ParserError, UnicodeDecodeError, ValueError) as err:
+        raise CommandError(f"{what} '{path}': not a readable CSV table: {str(err).splitlines()[0]}") from None
+    missing = [c for c in needs if c not in frame.columns]
+    if missing:
+        if all(c in frame.columns for c in other_kind):
+            raise CommandError(f"{what} '{path}': looks like a {other_name} file (has {', '.join(other_kind)}); "
+                               "arguments swapped? usage: tyrefric evaluate RESULTS TRUTH")
+        raise CommandError(f"{what} '{path}': missing column(s) {', '.join(missing)}")
+    if len(frame) == 0:
+        raise CommandError(f"{what} '{path}': no rows (only a header)")
+    return frame
+
+
+RESULT_COLUMNS = ("t", "mu_potential_fl", "mu_potential_fr")
+TRUTH_COLUMNS = ("t", "mu_fl", "mu_fr")
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
     from tyrefric import evaluation
 
-    results = pd.read_csv(args.results)
-    truth = pd.read_csv(args.truth)
-    errors = evaluation.evaluate(results, truth, follow_tolerance=args.follow_tolerance)
+    if not math.isfinite(args.follow_tolerance) or args.follow_tolerance <= 0:
+        raise CommandError(f"--follow-tolerance {args.follow_tolerance!r}: expected a positive number")
+    results = _read_table(args.results, "RESULTS", RESULT_COLUMNS, TRUTH_COLUMNS[1:], "truth")
+    truth = _read_table(args.truth, "TRUTH", TRUTH_COLUMNS, RESULT_COLUMNS[1:], "results")
+    try:
+        errors = evaluation.evaluate(results, truth, follow_tolerance=args.follow_tolerance)
+    except KeyError as err:
+        raise CommandError(f"RESULTS '{args.results}' / TRUTH '{args.truth}': {err.args[0]}") from None
     print(evaluation.format_table(evaluation.as_frame(errors)))
     return 0
 
@@ -46,6 +138,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 def _cmd_figures(args: argparse.Namespace) -> int:
     from tyrefric import plots
 
+    _files.output_dir(args.output, "-o")
     for path in plots.brush_figures(pathlib.Path(args.output)):
         print(path)
     return 0
@@ -54,6 +147,8 @@ def _cmd_figures(args: argparse.Namespace) -> int:
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from tyrefric import robustness
 
+    if args.output != "-":
+        _files.output_file(args.output, "-o")  # before the run, not after it
     drives = args.drives or list(robustness.DRIVES)
     results = robustness.run_all(drives=drives, faults=args.faults or list(robustness.FAULTS),
                                  progress=lambda s: print(s, file=sys.stderr))
@@ -61,7 +156,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     if args.output == "-":
         sys.stdout.write(text)
     else:
-        pathlib.Path(args.output).write_text(text, encoding="utf-8")
+        _files.write_text_atomic(args.output, text, "-o")
         print(f"wrote {args.output}")
     return 0
 
@@ -81,23 +176,51 @@ def _parse_log_argument(text: str):
     return logs
 
 
-def _cmd_replay(args: argparse.Namespace) -> int:
-    import pathlib
+def _load_config_arg(path: str, what: str = "--config"):
+    """The estimator config at ``path``, its errors named with the argument and the file."""
+    from tyrefric.config import load_config
 
+    _files.input_file(path, what)
+    try:
+        return load_config(path)
+    except ValueError as err:
+        text = str(err)
+        raise CommandError(text if path in text else f"{what} '{path}': {text}") from None
+
+
+def _replay_inputs(args: argparse.Namespace, log) -> List:
+    """(argument, path) of every file replay reads: none of them may be an output."""
+    paths = list(log.values()) if isinstance(log, dict) else [log]
+    for p in paths:
+        _files.input_file(p, "LOG")
+    _files.input_file(args.config, "--config")
+    return [("LOG", p) for p in paths] + [("--config", args.config)]
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
     from tyrefric.pipeline import replay
 
     log = _parse_log_argument(args.log)
-    results = replay(log, args.config)
-    out = pathlib.Path(args.output)
-    results.to_csv(out, index=False, float_format="%.17g")
+    inputs = _replay_inputs(args, log)
+    out = _files.output_file(args.output, "-o", inputs)
+    if args.plot:
+        _files.output_file(args.plot, "--plot", inputs + [("-o", args.output)])
+        if os.path.abspath(args.plot) == os.path.abspath(args.output):
+            raise CommandError(f"--plot '{args.plot}': is also -o")
+    results = replay(log, _load_config_arg(args.config))
     stats = results.attrs["stats"]
+    # Both outputs appear together or not at all.
+    with _files.StagedOutputs() as staged:
+        results.to_csv(staged.stage(out, "-o"), index=False, float_format="%.17g")
+        if args.plot:
+            _plot_replay(results, pathlib.Path(staged.stage(args.plot, "--plot")))
+        staged.commit()
     per_bus = ", ".join(f"{bus} {n}" for bus, n in stats["frames_per_bus"].items())
     print(f"{len(results)} estimates at {stats['rate_hz']:g} Hz from {stats['frames']} frames ({per_bus}) -> {out}")
     print(f"decode errors {stats['decode_errors']}, checksum failures {stats['checksum_failures']}, "
           f"counter gaps {stats['counter_gaps']}, kernel drops {stats.get('kernel_drops', 0)}, "
           f"bad log lines {stats.get('bad_lines', 0)}, stale periods {stats['stale_periods']}")
     if args.plot:
-        _plot_replay(results, pathlib.Path(args.plot))
         print(f"plot -> {args.plot}")
     return 0
 
@@ -128,15 +251,22 @@ def _plot_replay(results, path) -> None:
     axes[1].set_xlabel("time since start of log [s]")
     axes[1].legend(loc="best")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, format="png")
     plt.close(fig)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its usage errors on one line (the usage itself is --help's job)."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
     from tyrefric.sim.scenarios import SCENARIOS
 
-    parser = argparse.ArgumentParser(prog="tyrefric", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="tyrefric", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     demo = sub.add_parser("demo", help="main job: the thesis' four drives simulated, estimated and evaluated")
     demo.add_argument("-o", "--output", default="tyrefric-demo", help="output folder (default: ./tyrefric-demo)")
@@ -149,7 +279,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="run the estimator over a candump log (as tyrefric-ecu --replay does)",
         description="Read, decode, supervise and estimate in C++; write Estimator.run's columns as CSV.",
     )
-    rep.add_argument("log", metavar="LOG", help="candump log with every bus, or BUS=PATH[,BUS=PATH...] one file per bus")
+    rep.add_argument("log", metavar="LOG", help="CAN log with every bus (candump .log/.gz; .asc, .blf, .trc, .mf4 "
+                     "through python-can), or BUS=PATH[,BUS=PATH...] one candump file per bus")
     rep.add_argument("--config", required=True, help="TOML configuration with a [can] section")
     rep.add_argument("-o", "--output", required=True, help="CSV file for the estimates")
     rep.add_argument("--plot", help="also write a PNG of the estimates")
@@ -162,7 +293,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     from tyrefric.calibration import register_all
 
-    workflows = calibrate.add_subparsers(dest="workflow", required=True, metavar="WORKFLOW")
+    workflows = calibrate.add_subparsers(dest="workflow", required=True, metavar="WORKFLOW", parser_class=_Parser)
     register_all(workflows)
 
     simulate = sub.add_parser("simulate", help="simulate one drive: sensors.csv, truth.csv, can.log")
@@ -195,26 +326,37 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _errors_as_messages(args: argparse.Namespace) -> int:
-    """Calibration errors are user errors (a bad file, an existing output): print, exit 2."""
-    from tyrefric.calibration import CalibrationDataError, ConfigWriteError
+def _calibrate(args: argparse.Namespace) -> int:
+    """Calibration: --config must load in the estimator and the outputs be writable before
+    the bench record is even read."""
+    from tyrefric.calibration._io import check_command_files
 
-    try:
-        return int(args.func(args))
-    except (CalibrationDataError, ConfigWriteError, ValueError) as err:
-        print(f"tyrefric calibrate {args.workflow}: error: {err}", file=sys.stderr)
-        return 2
+    check_command_files(args)
+    return int(args.func(args))
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.command == "calibrate":
-        return _errors_as_messages(args)
+    name = f"tyrefric {args.command}" + (f" {args.workflow}" if args.command == "calibrate" else "")
     try:
+        if args.command == "calibrate":
+            return _calibrate(args)
         return int(args.func(args))
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"tyrefric {args.command}: error: {exc}", file=sys.stderr)
+    except (ValueError, OSError) as err:
+        # Bad arguments, files and data: one line, exit 2 (set TYREFRIC_TRACEBACK=1 to debug).
+        if os.environ.get("TYREFRIC_TRACEBACK"):
+            raise
+        message = err.strerror + (f": '{err.filename}'" if err.filename else "") \
+            if isinstance(err, OSError) and err.strerror else str(err)
+        print(f"{name}: error: {_one_line(message)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

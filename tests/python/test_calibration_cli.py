@@ -22,8 +22,12 @@ CASES = {
     "contact-length": ("contact_length_profiles.csv", ("tyre", "footprint", "power_law_n")),
     "lever-arm": ("lever_arm_table.csv", ("tie_rod_lever_arm", "lever_arm_m")),
     "trail": ("tyre_mf_sweeps.csv", ("tyre", "zero_slip_trail", "trail_m")),
-    "characteristic": ("tyre_mf_sweeps.csv", ("tyre", "characteristic", "kind")),
+    # The bench record's loads (3000, 5000 N) do not cover the bundled car's wheel-load range
+    # (1961 ... 6865 N), which the estimator's loader requires of the written table, so the
+    # property file at loads that do.
+    "characteristic": ("../pacejka2006_205_60R15.tir", ("tyre", "characteristic", "kind")),
 }
+EXTRA_ARGS = {"characteristic": ["--loads", "1900,4400,7000"]}
 
 
 def _get(document, path):
@@ -46,7 +50,7 @@ def test_workflow_writes_config_copy_and_plot(workflow, tmp_path, capsys):
     out = tmp_path / "out.toml"
     png = tmp_path / "fit.png"
     code = main(["calibrate", workflow, str(BENCH_DIR / record), "--config", str(CONFIG), "-o", str(out),
-                 "--plot", str(png)])
+                 "--plot", str(png)] + EXTRA_ARGS.get(workflow, []))
     assert code == 0
     written = tomllib.loads(out.read_text(encoding="utf-8"))
     original = tomllib.loads(CONFIG.read_text(encoding="utf-8"))

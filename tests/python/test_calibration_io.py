@@ -159,12 +159,12 @@ def test_refuses_to_overwrite_without_in_place(tmp_path):
     config.write_text(CONFIG.read_text(encoding="utf-8"), encoding="utf-8")
     original = config.read_text(encoding="utf-8")
     updates = {tierod.SENSITIVITY_KEY: 3.5}
-    with pytest.raises(ConfigWriteError, match=rf"^{config}: output is the input config; refusing to overwrite it "
-                                               r"without --in-place$"):
+    with pytest.raises(ConfigWriteError, match=rf"^-o '{config}': is the input config '{config}'; refusing to "
+                                               r"overwrite it without --in-place$"):
         write_config_copy(config, updates, config)
     existing = tmp_path / "other.toml"
     existing.write_text("x = 1\n", encoding="utf-8")
-    with pytest.raises(ConfigWriteError, match=rf"^{existing}: exists; refusing to overwrite it"):
+    with pytest.raises(ConfigWriteError, match=rf"^-o '{existing}': exists; refusing to overwrite it"):
         write_config_copy(config, updates, existing)
     assert existing.read_text(encoding="utf-8") == "x = 1\n"
     with pytest.raises(ConfigWriteError, match=r"no output config given"):

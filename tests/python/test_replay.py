@@ -251,7 +251,7 @@ def test_per_bus_files_and_python_can_messages_give_the_same_rows(config, dbs, e
     pd.testing.assert_frame_equal(from_messages, whole)
     with pytest.raises(ValueError, match="log for bus 'chassis': expected one of the configured buses"):
         tyrefric.replay({"chassis": files["vehicle"]}, config)
-    with pytest.raises(FileNotFoundError, match="CAN log not found"):
+    with pytest.raises(ValueError, match=r"CAN log '.*missing\.log': no such file"):
         tyrefric.replay(tmp_path / "missing.log", config)
 
 

@@ -10,6 +10,7 @@ struct CandumpReplay::Source {
   can::CandumpReader reader;
   int pinned = -1;
   std::array<std::uint8_t, 256> bus_of{};  // reader's interface index → config bus (kUnknownBus)
+  std::array<bool, 256> seen{};            // reader's interface index carried a frame
   bool has_frame = false;
   bool done = false;
   can::Frame frame;
@@ -92,6 +93,7 @@ ReplayItem CandumpReplay::next(can::Frame& frame, std::size_t& drop_bus, std::ui
         return ReplayItem::drops;
       }
       if (rec.status != can::LineStatus::frame) continue;
+      s.seen[rec.frame.bus] = true;
       const std::uint8_t bus = s.pinned >= 0 ? static_cast<std::uint8_t>(s.pinned) : s.bus_of[rec.frame.bus];
       s.frame = rec.frame;
       s.frame.bus = bus;
@@ -120,6 +122,26 @@ std::vector<std::string> CandumpReplay::error_lines(std::size_t max_per_file) co
     }
   }
   return out;
+}
+
+std::vector<std::string> CandumpReplay::interfaces_seen() const {
+  std::vector<std::string> out;
+  for (const auto& s : sources_) {
+    const auto& names = s->reader.interfaces();
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (!s->seen[k]) continue;
+      bool dup = false;
+      for (const auto& n : out) dup = dup || n == names[k];
+      if (!dup) out.push_back(names[k]);
+    }
+  }
+  return out;
+}
+
+std::uint64_t CandumpReplay::lines() const noexcept {
+  std::uint64_t n = 0;
+  for (const auto& s : sources_) n += s->reader.stats().lines;
+  return n;
 }
 
 }  // namespace tyrefric::pipeline

@@ -17,7 +17,6 @@ import dataclasses
 import math
 import os
 import pathlib
-import tempfile
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -245,45 +244,83 @@ def apply_updates(document: Any, updates: Mapping[KeyPath, Any]) -> None:
         node[leaf] = new_item
 
 
-def write_config_copy(config_in: PathLike, updates: Mapping[KeyPath, Any], output: Optional[PathLike] = None,
-                      in_place: bool = False) -> pathlib.Path:
-    """Write ``config_in`` with ``updates`` applied to ``output`` (or back to ``config_in``
-    when ``in_place``). Never overwrites an existing file otherwise. Returns the path written."""
-    import tomlkit
+def output_target(config_in: PathLike, output: Optional[PathLike], in_place: bool) -> pathlib.Path:
+    """Where a calibration writes: ``output``, or ``config_in`` itself with ``in_place``.
+    Refuses (``ConfigWriteError``) an output that is the input (also through a symlink or
+    hard link) without ``in_place``, an existing file, a missing folder or a directory."""
+    from tyrefric import _files
 
     source = pathlib.Path(config_in)
-    if not source.is_file():
-        raise ConfigWriteError(f"{source}: input config not found")
+    try:
+        _files.input_file(source, "--config")
+    except _files.FileProblem as err:
+        raise ConfigWriteError(str(err)) from None
     if in_place:
-        if output is not None and pathlib.Path(output).resolve() != source.resolve():
+        if output is not None and not _files.same_file(output, source):
             raise ConfigWriteError(f"--in-place writes into {source}; do not also give a different output {output}")
-        target = source
-    else:
-        if output is None:
-            raise ConfigWriteError("no output config given: pass -o OUT.toml (or --in-place to modify the input)")
-        target = pathlib.Path(output)
-        if target.resolve() == source.resolve():
-            raise ConfigWriteError(f"{target}: output is the input config; refusing to overwrite it without --in-place")
-        if target.exists():
-            raise ConfigWriteError(f"{target}: exists; refusing to overwrite it (choose another name or delete it)")
+        return source
+    if output is None:
+        raise ConfigWriteError("no output config given: pass -o OUT.toml (or --in-place to modify the input)")
+    target = pathlib.Path(output)
+    if os.path.lexists(target) and _files.same_file(target, source):
+        raise ConfigWriteError(f"-o '{target}': is the input config '{source}'; refusing to overwrite it without --in-place")
+    try:
+        _files.output_file(target, "-o", overwrite=False)
+    except _files.FileProblem as err:
+        raise ConfigWriteError(str(err)) from None
+    return target
+
+
+def validate_config_file(path: PathLike, shown_as: Optional[PathLike] = None) -> None:
+    """Load ``path`` with the estimator's own loader; ``ConfigWriteError`` naming
+    ``shown_as`` (default ``path``) if the estimator would refuse it."""
+    from tyrefric.config import load_config
+
+    try:
+        load_config(path)
+    except (ValueError, OSError) as err:
+        name = os.fspath(shown_as if shown_as is not None else path)
+        text = str(err).replace(os.fspath(path), name)
+        raise ConfigWriteError(f"{name}: the estimator would refuse this config: {text}") from None
+
+
+def write_document(config_in: PathLike, edit: Any, output: Optional[PathLike] = None, in_place: bool = False,
+                   extra: Sequence[Tuple[PathLike, Any]] = ()) -> pathlib.Path:
+    """Apply ``edit(document)`` to a tomlkit copy of ``config_in`` and write it to
+    :func:`output_target`, only if the estimator's loader accepts the result. ``extra`` are
+    (path, writer(tmp_path)) pairs, e.g. the plot, written and renamed together with the
+    config: on any failure nothing new is left on disk and the input is unchanged."""
+    import tomlkit
+
+    from tyrefric import _files
+
+    source = pathlib.Path(config_in)
+    target = output_target(source, output, in_place)
     try:
         document = tomlkit.parse(source.read_text(encoding="utf-8"))
     except tomlkit.exceptions.ParseError as err:
         raise ConfigWriteError(f"{source}: not valid TOML: {err}") from None
-    apply_updates(document, updates)
+    except UnicodeDecodeError as err:
+        raise ConfigWriteError(f"{source}: not a UTF-8 text file ({err.reason} at byte {err.start})") from None
+    edit(document)
     text = tomlkit.dumps(document)
-    # Write beside the target and rename, so a failure never leaves a half-written config.
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=str(target.parent))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+    with _files.StagedOutputs() as staged:
+        tmp = staged.stage(target, "-o")
+        with open(tmp, "w", encoding="utf-8") as handle:
             handle.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        validate_config_file(tmp, target)
+        for path, writer in extra:
+            writer(staged.stage(path, "--plot"))
+        staged.commit()
     return target
+
+
+def write_config_copy(config_in: PathLike, updates: Mapping[KeyPath, Any], output: Optional[PathLike] = None,
+                      in_place: bool = False) -> pathlib.Path:
+    """Write ``config_in`` with ``updates`` applied to ``output`` (or back to ``config_in``
+    when ``in_place``), after the estimator's loader accepted the result. Never overwrites
+    an existing file otherwise. Returns the path written."""
+    return write_document(config_in, lambda document: apply_updates(document, updates), output, in_place)
 
 
 # ---------------------------------------------------------------- CLI plumbing
@@ -300,15 +337,38 @@ def add_common_arguments(parser: argparse.ArgumentParser,
     parser.add_argument("--plot", metavar="out.png", help=plot_help)
 
 
+def check_command_files(args: argparse.Namespace) -> None:
+    """Before any work: ``--config`` loads in the estimator, the output and ``--plot`` can be
+    written and are not inputs. Raises ``ConfigWriteError`` with one line."""
+    from tyrefric import _files
+
+    target = output_target(args.config, args.output, args.in_place)
+    validate_config_file(args.config)
+    if getattr(args, "plot", None):
+        inputs = [("--config", args.config), ("DATA", getattr(args, "data", None))]
+        try:
+            _files.output_file(args.plot, "--plot", inputs)
+        except _files.FileProblem as err:
+            raise ConfigWriteError(str(err)) from None
+        if _files.same_file(args.plot, target) or os.path.abspath(args.plot) == os.path.abspath(target):
+            raise ConfigWriteError(f"--plot '{args.plot}': is also the output config")
+
+
+def finish_edit(args: argparse.Namespace, edit: Any, plot: Any = None) -> int:
+    """Write the edited config copy (and the plot, ``plot(path)``) all or nothing."""
+    extra = [(args.plot, plot)] if getattr(args, "plot", None) and plot is not None else []
+    written = write_document(args.config, edit, args.output, args.in_place, extra)
+    print(f"wrote {written}")
+    if extra:
+        print(f"wrote {args.plot}")
+    return 0
+
+
 def finish_command(args: argparse.Namespace, result: CalibrationResult, plot: Any) -> int:
     """Print the summary, write the config copy and the plot; shared tail of every command."""
     print(result.summary())
-    written = write_config_copy(args.config, result.parameters, args.output, args.in_place)
-    print(f"wrote {written}")
-    if args.plot:
-        plot(result, args.plot)
-        print(f"wrote {args.plot}")
-    return 0
+    return finish_edit(args, lambda document: apply_updates(document, result.parameters),
+                       lambda path: plot(result, path))
 
 
 def new_figure(rows: int = 1, cols: int = 1, size: Tuple[float, float] = (8.0, 6.0)):

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 import pathlib
-import tempfile
 from dataclasses import dataclass
 from typing import Callable, List, Mapping, Optional, Sequence, Union
 
@@ -129,33 +128,11 @@ def sweeps_from_tir(path: PathLike, loads: Sequence[float], friction_scalings: S
 def write_config_copy(config_in: PathLike, output: Optional[PathLike], in_place: bool,
                       edit: Callable[[object], None]) -> pathlib.Path:
     """Apply ``edit`` to a tomlkit document of ``config_in`` and write it to ``output`` (never
-    overwriting an existing file) or back to the input with ``in_place``."""
-    import tomlkit
+    overwriting an existing file) or back to the input with ``in_place``; the shared writer
+    of every calibration (validated by the estimator's loader, atomic)."""
+    from tyrefric.calibration._io import write_document
 
-    source = pathlib.Path(config_in)
-    if not source.is_file():
-        raise ValueError(f"{source}: input config not found")
-    if in_place:
-        target = source
-    else:
-        if output is None:
-            raise ValueError("no output config given: pass -o OUT.toml (or --in-place to modify the input)")
-        target = pathlib.Path(output)
-        if target.exists():
-            raise ValueError(f"{target}: exists; refusing to overwrite it (choose another name or delete it)")
-    document = tomlkit.parse(source.read_text(encoding="utf-8"))
-    edit(document)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=str(target.parent))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(tomlkit.dumps(document))
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return target
+    return write_document(config_in, edit, output, in_place)
 
 
 def table_of(document, *path: str):

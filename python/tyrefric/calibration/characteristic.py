@@ -31,7 +31,7 @@ import numpy as np
 
 from tyrefric import characteristic as tc
 from tyrefric.calibration import trail as trail_workflow
-from tyrefric.calibration._io import add_common_arguments
+from tyrefric.calibration._io import add_common_arguments, finish_edit
 from tyrefric.calibration._tyre_bench import (
     Sweep,
     TyreBenchError,
@@ -39,7 +39,6 @@ from tyrefric.calibration._tyre_bench import (
     read_sweeps,
     sweeps_from_tir,
     table_of,
-    write_config_copy,
 )
 
 NAME = "characteristic"
@@ -315,12 +314,7 @@ def _run(args: argparse.Namespace) -> int:
     def edit(document) -> None:
         table_of(document, "tyre")["characteristic"] = table
 
-    written = write_config_copy(args.config, args.output, args.in_place, edit)
-    print(f"wrote {written}")
-    if args.plot:
-        plot(result, args.plot)
-        print(f"wrote {args.plot}")
-    return 0
+    return finish_edit(args, edit, lambda path: plot(result, path))
 
 
 def register(subparsers) -> None:

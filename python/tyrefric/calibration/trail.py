@@ -22,7 +22,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from tyrefric.calibration._io import add_common_arguments
+from tyrefric.calibration._io import add_common_arguments, finish_edit
 from tyrefric.calibration._tyre_bench import (
     Sweep,
     TyreBenchError,
@@ -30,7 +30,6 @@ from tyrefric.calibration._tyre_bench import (
     read_sweeps,
     sweeps_from_tir,
     table_of,
-    write_config_copy,
 )
 
 NAME = "trail"
@@ -165,12 +164,7 @@ def _run(args: argparse.Namespace) -> int:
         if args.use:
             table_of(document, "tyre")["half_length_source"] = "effective_trail"
 
-    written = write_config_copy(args.config, args.output, args.in_place, edit)
-    print(f"wrote {written}")
-    if args.plot:
-        plot(result, args.plot)
-        print(f"wrote {args.plot}")
-    return 0
+    return finish_edit(args, edit, lambda path: plot(result, path))
 
 
 def register(subparsers) -> None:

@@ -46,6 +46,11 @@ class CandumpReplay {
   const ReplayStats& stats() const noexcept { return stats_; }
   // First bad line of each file ("path:line: status"), for the summary.
   std::vector<std::string> error_lines(std::size_t max_per_file = 5) const;
+  // Interface names that carried at least one frame, over all files (in order of first
+  // appearance per file), so an unusable log can say what it holds.
+  std::vector<std::string> interfaces_seen() const;
+  // Lines read over all files (frames, drops, comments and bad lines).
+  std::uint64_t lines() const noexcept;
 
  private:
   struct Source;
