@@ -271,9 +271,10 @@ def output_target(config_in: PathLike, output: Optional[PathLike], in_place: boo
     return target
 
 
-def validate_config_file(path: PathLike, shown_as: Optional[PathLike] = None) -> None:
+def validate_config_file(path: PathLike, shown_as: Optional[PathLike] = None, argument: Optional[str] = None) -> None:
     """Load ``path`` with the estimator's own loader; ``ConfigWriteError`` naming
-    ``shown_as`` (default ``path``) if the estimator would refuse it."""
+    ``shown_as`` (default ``path``) if the estimator refuses it. With ``argument`` (an input
+    such as ``--config``) the message names the argument and the file instead."""
     from tyrefric.config import load_config
 
     try:
@@ -281,6 +282,8 @@ def validate_config_file(path: PathLike, shown_as: Optional[PathLike] = None) ->
     except (ValueError, OSError) as err:
         name = os.fspath(shown_as if shown_as is not None else path)
         text = str(err).replace(os.fspath(path), name)
+        if argument is not None:
+            raise ConfigWriteError(f"{argument} '{name}': {text}") from None
         raise ConfigWriteError(f"{name}: the estimator would refuse this config: {text}") from None
 
 
@@ -343,7 +346,7 @@ def check_command_files(args: argparse.Namespace) -> None:
     from tyrefric import _files
 
     target = output_target(args.config, args.output, args.in_place)
-    validate_config_file(args.config)
+    validate_config_file(args.config, argument="--config")
     if getattr(args, "plot", None):
         inputs = [("--config", args.config), ("DATA", getattr(args, "data", None))]
         try:
