@@ -179,3 +179,26 @@ def test_streaming_a_live_virtual_bus(drive, config):
     t = np.array([r["t"] for r in rows])
     assert np.all(np.diff(t) > 0) and abs(t[-1] - time.time()) < 60
     assert all(np.isfinite(r["mu_potential_fl"]) for r in rows)
+
+
+def test_candump_oddities_read_as_canplayer_does(tmp_path):
+    """Item 10 of issue 14 through Python: a comment, tabs and double blanks, trailing
+    blanks and text are read as canplayer reads them; a non-ASCII interface name and a NUL
+    byte each cost their own line only (no UnicodeDecodeError, no swallowed next line)."""
+    frame = "086#0000000000000000"
+    text = (b"# candump -l header\n"
+            + f"(1.000000)\tcan0  {frame} \n".encode()
+            + f"(1.000001) can\xe9 {frame}\n".encode("latin-1")
+            + b"\x00" + f"(1.000002) can0 {frame}\n".encode()
+            + f"(1.000003) can0 {frame} trailing text\n".encode())
+    path = tmp_path / "odd.log"
+    path.write_bytes(text)
+    df = tyrefric.can.read_candump(path, "vehicle_esc")
+    stats = df.attrs["stats"]
+    assert df["t_ns"].tolist() == [1_000_000_000, 1_000_003_000]
+    assert stats["bad_lines"] == 2 and stats["lines"] == 5
+    assert [e[0] for e in stats["errors"]] == [3, 4]
+    assert "NUL byte" in stats["errors"][1][1]
+    assert stats["interfaces"] == ["can0"]
+    # read_log chooses the reader by suffix: the same file is candump text.
+    assert tyrefric.can.read_log(path, "vehicle_esc")["t_ns"].tolist() == df["t_ns"].tolist()
