@@ -430,7 +430,14 @@ int run(const Options& o) {
   const std::string tx_name = o.tx.empty() ? std::string("tx") : o.tx;
   std::uint64_t tx_log_frames = 0;
   bool write_failed = false;
+  // The header goes out with the first estimate in a replay, so an unusable log leaves
+  // stdout empty too.
+  bool header_done = false;
   auto sink = [&](const pipeline::Estimate& est) noexcept {
+    if (!header_done) {
+      header_done = true;
+      if (!csv.write_header()) write_failed = true;
+    }
     if (!csv.write(est.state)) write_failed = true;
     if (encoder) {
       can::Frame frames[2];
@@ -475,7 +482,8 @@ int run(const Options& o) {
     std::unique_ptr<CanTransmitter> master;
     if (cc.tie_rod.enabled) master = std::make_unique<CanTransmitter>(opts.interfaces[cc.tie_rod.bus]);
     std::vector<std::uint64_t> drops(cc.buses.size(), 0);
-    csv.write_header();
+    header_done = true;
+    if (!csv.write_header()) write_failed = true;
     can::Frame frames[64];
     can::Frame master_frames[8];
     while (!g_stop) {
@@ -499,7 +507,6 @@ int run(const Options& o) {
     print_summary(cfg, pipe, nullptr, tx.get(), tx_log_frames, g_stop != 0);
   } else {
     pipeline::CandumpReplay replay(logs, cc);
-    csv.write_header();
     can::Frame frame;
     std::size_t drop_bus = 0;
     std::uint64_t dropped = 0;
@@ -536,6 +543,7 @@ int run(const Options& o) {
       for (const auto n : pipe.counters().frames_per_bus) taken += n;
       if (taken == 0) throw FileError(unusable_log_message(logs, replay, cc));
     }
+    if (!header_done && !csv.write_header()) write_failed = true;  // a log too short for one estimate
     print_summary(cfg, pipe, &replay, tx.get(), tx_log_frames, g_stop != 0);
   }
   if (write_failed) {

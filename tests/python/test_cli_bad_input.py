@@ -315,6 +315,7 @@ def test_ecu_bad_input_gives_one_line(case_id, build, words, work):
     lines = [line for line in run.stderr.splitlines() if line.strip()]
     assert run.returncode != 0, f"{case_id}: exit 0\n{run.stderr}"
     assert len(lines) == 1, f"{case_id}: stderr is not one line:\n{run.stderr}"
+    assert run.stdout == "", f"{case_id}: partial CSV on stdout"
     for word in words:
         assert word in lines[0], f"{case_id}: {word!r} not in {lines[0]!r}"
     assert snapshot(work) == before, f"{case_id}: the work folder changed"
