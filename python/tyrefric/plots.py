@@ -326,6 +326,6 @@ def replay_figure(results: pd.DataFrame, path: pathlib.Path, *, config: str = ""
     axes[2].legend(loc="best", fontsize=7)
     fig.suptitle(f"tyrefric replay: estimator FrictionEstimator{', config ' + config if config else ''}; "
                  "grey: estimate_invalid")
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, format="png")  # staged outputs have no .png suffix
     plt.close(fig)
     return pathlib.Path(path)
