@@ -33,6 +33,8 @@ py::list message_info(const can::Database& db) {
     d["length"] = m.length;
     d["transmitter"] = m.transmitter;
     d["multiplexer"] = m.multiplexer;
+    d["fd"] = m.fd;
+    d["line"] = m.line;
     py::list signals;
     for (const auto& s : m.signals) {
       py::dict sd;
@@ -50,7 +52,11 @@ py::list message_info(const can::Database& db) {
       sd["maximum"] = s.maximum;
       sd["unit"] = s.unit;
       sd["is_multiplexer"] = s.is_multiplexer;
-      sd["multiplexer_value"] = s.multiplexer_value;
+      sd["multiplexer"] = s.multiplexer;
+      py::list ids;
+      for (const auto& r : s.multiplexer_ids) ids.append(py::make_tuple(r.first, r.last));
+      sd["multiplexer_ids"] = ids;
+      sd["overruns_message"] = s.overruns_message;
       py::dict choices;
       for (const auto& v : s.value_descriptions) choices[py::int_(v.value)] = v.text;
       sd["choices"] = choices;
@@ -106,7 +112,8 @@ py::dict decode_arrays(const can::Decoder& decoder, Array<std::uint32_t> ids, Ar
       st(i) = static_cast<std::uint8_t>(r.status);
       const std::size_t count = decoder.signal_count(r.message);
       const bool decoded = r.status == can::DecodeStatus::ok || r.status == can::DecodeStatus::longer_than_defined ||
-                           r.status == can::DecodeStatus::unknown_multiplexer;
+                           r.status == can::DecodeStatus::unknown_multiplexer ||
+                           r.status == can::DecodeStatus::signal_beyond_frame;
       for (py::ssize_t j = 0; j < k; ++j) {
         v(i, j) = decoded && static_cast<std::size_t>(j) < count && present[static_cast<std::size_t>(j)] ? vals[static_cast<std::size_t>(j)] : nan;
       }
@@ -249,12 +256,26 @@ void bind_can(py::module_& m) {
       .value("too_short", can::DecodeStatus::too_short)
       .value("not_data_frame", can::DecodeStatus::not_data_frame)
       .value("longer_than_defined", can::DecodeStatus::longer_than_defined)
-      .value("unknown_multiplexer", can::DecodeStatus::unknown_multiplexer);
+      .value("unknown_multiplexer", can::DecodeStatus::unknown_multiplexer)
+      .value("signal_beyond_frame", can::DecodeStatus::signal_beyond_frame);
   py::class_<can::Database>(m, "Database")
-      .def_static("load", &can::load_dbc, py::arg("path"))
-      .def_static("parse", [](const std::string& text, const std::string& name) { return can::parse_dbc(text, name); },
-                  py::arg("text"), py::arg("source_name") = "<dbc>")
+      .def_static("load", [](const std::string& path, bool strict) { return can::load_dbc(path, {strict}); },
+                  py::arg("path"), py::arg("strict") = true)
+      .def_static("parse",
+                  [](const py::object& text, const std::string& name, bool strict) {
+                    // str is UTF-8 already; bytes go through the same UTF-8 / cp1252 rule as files.
+                    const std::string raw = py::isinstance<py::bytes>(text) ? text.cast<std::string>()
+                                                                            : py::str(text).cast<std::string>();
+                    return can::parse_dbc(raw, name, {strict});
+                  },
+                  py::arg("text"), py::arg("source_name") = "<dbc>", py::arg("strict") = true)
       .def_readonly("source", &can::Database::source)
+      .def_property_readonly("report",
+                             [](const can::Database& db) {
+                               py::list out;
+                               for (const auto& n : db.report) out.append(py::make_tuple(n.line, can::to_string(n.kind), n.text));
+                               return out;
+                             })
       .def("messages", &message_info);
   py::class_<can::Decoder>(m, "Decoder")
       .def(py::init<const can::Database&>(), py::arg("database"))

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 import pathlib
 from dataclasses import dataclass, field
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Union
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 import pandas as pd
@@ -63,25 +63,34 @@ class Dbc:
         ]
 
     @classmethod
-    def load(cls, path: PathLike) -> "Dbc":
-        return cls(_can.Database.load(os.fspath(path)))
+    def load(cls, path: PathLike, strict: bool = True) -> "Dbc":
+        """Load a DBC file (UTF-8 or cp1252). ``strict`` as cantools' ``strict``: when False,
+        signals that overrun their message or overlap are kept and syntax slips repaired,
+        each listed in :attr:`report`. A directory is a ``ValueError``."""
+        return cls(_can.Database.load(os.fspath(path), strict))
 
     @classmethod
-    def parse(cls, text: str, source_name: str = "<dbc>") -> "Dbc":
-        return cls(_can.Database.parse(text, source_name))
+    def parse(cls, text: Union[str, bytes], source_name: str = "<dbc>", strict: bool = True) -> "Dbc":
+        return cls(_can.Database.parse(text, source_name, strict))
+
+    @property
+    def report(self) -> List[Tuple[int, str, str]]:
+        """``(line, kind, text)`` for everything read but not kept as written (kinds:
+        ``skipped``, ``dropped``, ``lenient``, ``changed``)."""
+        return list(self.database.report)
 
 
 DbcLike = Union[Dbc, PathLike]
 
 
-def load_dbc(dbc: DbcLike) -> Dbc:
+def load_dbc(dbc: DbcLike, strict: bool = True) -> Dbc:
     """A :class:`Dbc` from a path, a bundled name (``"vehicle_esc"``) or an existing Dbc."""
     if isinstance(dbc, Dbc):
         return dbc
     text = os.fspath(dbc)
     if not os.path.exists(text) and text.replace(".dbc", "") in BUNDLED_DBCS:
-        return Dbc.load(bundled_dbc(text))
-    return Dbc.load(text)
+        return Dbc.load(bundled_dbc(text), strict)
+    return Dbc.load(text, strict)
 
 
 def _frame_table(result: Mapping[str, Any], dbc: Dbc, t_ns: np.ndarray, bus: np.ndarray,

@@ -68,6 +68,8 @@ CanConfig parse_can_config(const toml::table& table, const CanConfigContext& ctx
       bus.dbc_paths.push_back(is_absolute(dbc) || ctx.dbc_directory.empty() ? dbc : ctx.dbc_directory + "/" + dbc);
     }
     bus.interface = b.string_or("interface", name);
+    bus.dbc_strict = b.boolean_or("dbc_strict", true);
+    bus.fd = b.boolean_or("fd", false);
     b.finish();
     try {
       databases.push_back(load_bus_database(bus));
@@ -160,10 +162,42 @@ CanConfig parse_can_config(const toml::table& table, const CanConfigContext& ctx
       m.counter = same_message_signal("counter");
       m.checksum = same_message_signal("checksum");
       m.valid_signal = same_message_signal("valid_signal");
-      const std::string kind = s.choice_or("checksum_kind", {"none", "xor8", "crc8_sae_j1850"}, m.checksum.empty() ? "none" : "");
-      if (!m.checksum.empty() && (kind == "none" || kind.empty())) s.fail("checksum_kind", "required with checksum (xor8 or crc8_sae_j1850)");
+      m.sign_signal = same_message_signal("sign_signal");
+      const std::string kind = s.choice_or("checksum_kind", {"none", "xor8", "crc8_sae_j1850", "autosar_e2e_p1", "autosar_e2e_p2"},
+                                           m.checksum.empty() ? "none" : "");
+      if (!m.checksum.empty() && (kind == "none" || kind.empty())) {
+        s.fail("checksum_kind", "required with checksum (xor8, crc8_sae_j1850, autosar_e2e_p1 or autosar_e2e_p2)");
+      }
       if (m.checksum.empty() && kind != "none") s.fail("checksum", "required with checksum_kind");
-      m.checksum_kind = kind == "xor8" ? ChecksumKind::xor8 : kind == "crc8_sae_j1850" ? ChecksumKind::crc8_sae_j1850 : ChecksumKind::none;
+      ChecksumSpec& cs = m.checksum_spec;
+      cs.kind = kind == "xor8"             ? ChecksumKind::xor8
+                : kind == "crc8_sae_j1850" ? ChecksumKind::crc8_sae_j1850
+                : kind == "autosar_e2e_p1" ? ChecksumKind::autosar_e2e_p1
+                : kind == "autosar_e2e_p2" ? ChecksumKind::autosar_e2e_p2
+                                           : ChecksumKind::none;
+      if (cs.kind == ChecksumKind::autosar_e2e_p1) {
+        const auto id = s.integer("e2e_data_id");
+        if (id < 0 || id > 0xFFFF) s.fail("e2e_data_id", "expected 0..65535, got " + std::to_string(id));
+        cs.data_id = static_cast<std::uint16_t>(id);
+        const std::string mode = s.choice_or("e2e_data_id_mode", {"both", "alternating", "low", "nibble"}, "both");
+        cs.data_id_mode = mode == "alternating" ? E2eDataIdMode::alternating
+                          : mode == "low"       ? E2eDataIdMode::low
+                          : mode == "nibble"    ? E2eDataIdMode::nibble
+                                                : E2eDataIdMode::both;
+      } else if (cs.kind == ChecksumKind::autosar_e2e_p2) {
+        s.skip("e2e_data_ids");
+        const toml::node* ids = node.as_table()->get("e2e_data_ids");
+        const toml::array* list = ids ? ids->as_array() : nullptr;
+        if (!list || list->size() != 16) {
+          s.fail("e2e_data_ids", ids ? "expected a list of 16 Data IDs (one per counter value), got " + config::describe(*ids)
+                                     : "required with checksum_kind = \"autosar_e2e_p2\" (16 Data IDs, one per counter value)");
+        }
+        for (std::size_t k = 0; k < 16; ++k) {
+          const auto v = (*list)[k].value<std::int64_t>();
+          if (!v || *v < 0 || *v > 255) s.fail("e2e_data_ids", "element " + std::to_string(k) + ": expected 0..255");
+          cs.data_id_list[k] = static_cast<std::uint8_t>(*v);
+        }
+      }
       s.finish();
       c.signals.push_back(std::move(m));
     }

@@ -7,7 +7,8 @@
 //
 // Schema (SI, units in key names; see python/tyrefric/data/golf_mk5_variant.toml):
 //   [can.supervision]  recovery_frames, kernel_drop_holdoff_s, bus_off_holdoff_s
-//   [can.buses.<name>] dbc (a name or a list, merged), interface. Bus indices (Frame::bus)
+//   [can.buses.<name>] dbc (a name or a list, merged), interface, dbc_strict (false: read the
+//                      DBCs like cantools strict=False), fd (receive CAN FD frames live). Bus indices (Frame::bus)
 //                      follow the bus names in sorted order (TOML tables are unordered);
 //                      use SignalSupervisor::bus_index(name or interface).
 //   [can.tie_rod]      bus, node_id, sync_rate_hz, heartbeat_timeout_s, guard_period_s,
@@ -15,7 +16,9 @@
 //                      analog_channel_fl, analog_channel_fr, zero_offset_v, timeout_s, latency_s
 //   [can.estimator]    rate_hz (sampling and estimator rate, default 200)
 //   [can.signals.<input>] bus, message, signal, unit, gain, bias, timeout_s, latency_s,
-//                      counter, checksum, checksum_kind, valid_signal
+//                      counter, checksum, checksum_kind (xor8 | crc8_sae_j1850 | autosar_e2e_p1 |
+//                      autosar_e2e_p2), e2e_data_id + e2e_data_id_mode (P1), e2e_data_ids (P2,
+//                      16 values), valid_signal, sign_signal (1-bit sign of a magnitude)
 #include <toml++/toml.h>
 
 #include <array>

@@ -17,7 +17,12 @@ struct Decoder::SignalPlan {
   ValueType type = ValueType::unsigned_integer;
   double factor = 1.0;
   double offset = 0.0;
-  std::int64_t multiplexer_value = -1;
+  int parent = -1;             // local index of the multiplexer that selects this signal, -1 = none
+  bool is_multiplexer = false;
+  bool reachable = true;       // false: selected by a signal that is not a multiplexer, or a cycle
+  unsigned need = 0;           // payload bytes the signal needs (> message length: lenient overrun)
+  unsigned ids_first = 0, ids_count = 0;  // ranges_ selecting this signal
+  unsigned sel_first = 0, sel_count = 0;  // multiplexers: ranges_ of the values that select anything
 };
 
 namespace {
@@ -42,6 +47,7 @@ const char* to_string(DecodeStatus status) noexcept {
     case DecodeStatus::not_data_frame: return "not a data frame";
     case DecodeStatus::longer_than_defined: return "frame longer than the message";
     case DecodeStatus::unknown_multiplexer: return "unknown multiplexer value";
+    case DecodeStatus::signal_beyond_frame: return "signal beyond the frame";
   }
   return "unknown";
 }
@@ -54,19 +60,59 @@ Decoder::Decoder(const Database& database) : database_(database) {
     mp.signal_count = static_cast<unsigned>(m.signals.size());
     mp.length = m.length;
     mp.multiplexer = m.multiplexer;
-    for (const auto& s : m.signals) {
+    mp.first_order = static_cast<unsigned>(order_.size());
+    for (std::size_t k = 0; k < m.signals.size(); ++k) {
+      const Signal& s = m.signals[k];
       SignalPlan sp;
-      if (!detail::make_layout(s.start_bit, s.size, s.byte_order, m.length, sp.layout)) {
+      // Lenient-mode signals that overrun the message are laid out in the 64-byte frame
+      // and decoded only from frames that are long enough.
+      if (!detail::make_layout(s.start_bit, s.size, s.byte_order, s.overruns_message ? kFdMaxLength : m.length, sp.layout)) {
         throw std::invalid_argument("message '" + m.name + "', signal '" + s.name + "': does not fit " +
                                     std::to_string(m.length) + " bytes");
       }
+      sp.need = sp.layout.last_byte + 1u;
       sp.size = s.size;
       sp.type = s.type;
       sp.factor = s.factor;
       sp.offset = s.offset;
-      sp.multiplexer_value = s.multiplexer_value;
-      if (s.multiplexer_value >= 0) mp.has_multiplexed = true;
+      sp.is_multiplexer = s.is_multiplexer;
+      if (s.multiplexer >= static_cast<int>(m.signals.size())) {
+        throw std::invalid_argument("message '" + m.name + "', signal '" + s.name + "': multiplexer index out of range");
+      }
+      sp.parent = s.multiplexer;
+      sp.reachable = s.multiplexer < 0 || m.signals[static_cast<std::size_t>(s.multiplexer)].is_multiplexer;
+      sp.ids_first = static_cast<unsigned>(ranges_.size());
+      ranges_.insert(ranges_.end(), s.multiplexer_ids.begin(), s.multiplexer_ids.end());
+      sp.ids_count = static_cast<unsigned>(s.multiplexer_ids.size());
+      if (s.is_multiplexer) {
+        // The values that select something: children's ids and VAL_ keys (as cantools).
+        std::vector<MultiplexerRange> sel;
+        for (const auto& c : m.signals) {
+          if (c.multiplexer == static_cast<int>(k)) sel.insert(sel.end(), c.multiplexer_ids.begin(), c.multiplexer_ids.end());
+        }
+        for (const auto& d : s.value_descriptions) sel.push_back({d.value, d.value});
+        sp.sel_first = static_cast<unsigned>(ranges_.size());
+        ranges_.insert(ranges_.end(), sel.begin(), sel.end());
+        sp.sel_count = static_cast<unsigned>(sel.size());
+      }
       signals_.push_back(sp);
+    }
+    // Evaluation order: a signal after the multiplexer that selects it; cycles are unreachable.
+    const std::size_t n = m.signals.size();
+    std::vector<char> placed(n, 0);
+    for (std::size_t pass = 0, done = 0; pass <= n && done < n; ++pass) {
+      for (std::size_t k = 0; k < n; ++k) {
+        const int parent = m.signals[k].multiplexer;
+        if (placed[k] || (parent >= 0 && !placed[static_cast<std::size_t>(parent)])) continue;
+        placed[k] = 1, ++done;
+        order_.push_back(static_cast<unsigned>(k));
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!placed[k]) {
+        signals_[mp.first_signal + k].reachable = false;
+        order_.push_back(static_cast<unsigned>(k));
+      }
     }
     max_signals_ = std::max<std::size_t>(max_signals_, m.signals.size());
     messages_.push_back(mp);
@@ -133,6 +179,17 @@ double physical(const detail::BitLayout& layout, unsigned size, ValueType type, 
 
 }  // namespace
 
+namespace {
+
+bool in_ranges(const MultiplexerRange* r, unsigned count, std::int64_t v) noexcept {
+  for (unsigned k = 0; k < count; ++k) {
+    if (v >= r[k].first && v <= r[k].last) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 DecodeResult Decoder::decode(const Frame& frame, double* values, std::uint8_t* present) const noexcept {
   DecodeResult r;
   if (frame.kind != FrameKind::data) {
@@ -148,24 +205,41 @@ DecodeResult Decoder::decode(const Frame& frame, double* values, std::uint8_t* p
   }
   r.status = frame.length > mp.length ? DecodeStatus::longer_than_defined : DecodeStatus::ok;
   const SignalPlan* sp = signals_.data() + mp.first_signal;
-  std::int64_t mux_raw = -1;
-  if (mp.multiplexer >= 0) {
-    const SignalPlan& m = sp[mp.multiplexer];
-    physical(m.layout, m.size, m.type, m.factor, m.offset, frame.data.data(), &mux_raw);
-  }
-  bool any_selected = !mp.has_multiplexed;
-  for (unsigned i = 0; i < mp.signal_count; ++i) {
+  const unsigned* order = order_.data() + mp.first_order;
+  const std::uint8_t* data = frame.data.data();
+  bool unknown_mux = false, beyond = false;
+  for (unsigned k = 0; k < mp.signal_count; ++k) {
+    const unsigned i = order[k];
     const SignalPlan& s = sp[i];
-    if (s.multiplexer_value >= 0 && s.multiplexer_value != mux_raw) {
+    bool on = s.reachable;
+    if (on && s.parent >= 0) {
+      const auto parent = static_cast<unsigned>(s.parent);
+      std::int64_t mux = 0;
+      if (present[parent]) {
+        const SignalPlan& m = sp[parent];
+        physical(m.layout, m.size, m.type, m.factor, m.offset, data, &mux);
+      }
+      on = present[parent] && in_ranges(ranges_.data() + s.ids_first, s.ids_count, mux);
+    }
+    if (on && s.need > frame.length) {
+      on = false;
+      beyond = true;
+    }
+    if (!on) {
       values[i] = 0.0;
       present[i] = 0;
       continue;
     }
-    if (s.multiplexer_value >= 0) any_selected = true;
-    values[i] = physical(s.layout, s.size, s.type, s.factor, s.offset, frame.data.data(), nullptr);
+    std::int64_t raw = 0;
+    values[i] = physical(s.layout, s.size, s.type, s.factor, s.offset, data, &raw);
     present[i] = 1;
+    if (s.is_multiplexer && s.sel_count > 0 && !in_ranges(ranges_.data() + s.sel_first, s.sel_count, raw)) unknown_mux = true;
   }
-  if (!any_selected && r.status == DecodeStatus::ok) r.status = DecodeStatus::unknown_multiplexer;
+  if (unknown_mux) {
+    r.status = DecodeStatus::unknown_multiplexer;
+  } else if (beyond) {
+    r.status = DecodeStatus::signal_beyond_frame;
+  }
   return r;
 }
 
@@ -185,15 +259,23 @@ bool Decoder::encode(int message, const double* values, Frame& frame) const noex
   frame.kind = FrameKind::data;
   frame.id = m.id;
   frame.extended = m.extended;
-  frame.fd = mp.length > 8;
+  frame.fd = mp.length > 8 || m.fd;
   frame.length = static_cast<std::uint8_t>(mp.length);
   frame.data.fill(0);
   const SignalPlan* sp = signals_.data() + mp.first_signal;
-  std::int64_t mux = -1;
-  if (mp.multiplexer >= 0) mux = std::llround((values[mp.multiplexer] - sp[mp.multiplexer].offset) / sp[mp.multiplexer].factor);
-  for (unsigned i = 0; i < mp.signal_count; ++i) {
+  const unsigned* order = order_.data() + mp.first_order;
+  for (unsigned k = 0; k < mp.signal_count; ++k) {
+    const unsigned i = order[k];
     const SignalPlan& s = sp[i];
-    if (s.multiplexer_value >= 0 && s.multiplexer_value != mux) continue;
+    // Selected like decode() selects, from the multiplexer raw value already written.
+    if (!s.reachable || s.need > mp.length) continue;
+    if (s.parent >= 0) {
+      std::int64_t mux = 0;
+      const SignalPlan& p = sp[s.parent];
+      if (p.need > mp.length) continue;
+      physical(p.layout, p.size, p.type, p.factor, p.offset, frame.data.data(), &mux);
+      if (!in_ranges(ranges_.data() + s.ids_first, s.ids_count, mux)) continue;
+    }
     const double v = values[i];
     if (!std::isfinite(v)) return false;
     std::uint64_t raw = 0;

@@ -44,9 +44,10 @@ double& value_of(SupervisedSample& s, Input input) noexcept {
 
 Database load_bus_database(const BusConfig& bus) {
   if (bus.dbc_paths.empty()) throw std::invalid_argument("bus '" + bus.name + "': expected at least one DBC");
-  Database merged = load_dbc(bus.dbc_paths.front());
+  const DbcOptions options{bus.dbc_strict};
+  Database merged = load_dbc(bus.dbc_paths.front(), options);
   for (std::size_t k = 1; k < bus.dbc_paths.size(); ++k) {
-    Database more = load_dbc(bus.dbc_paths[k]);
+    Database more = load_dbc(bus.dbc_paths[k], options);
     for (auto& m : more.messages) {
       if (merged.find(m.id, m.extended) || merged.find(m.name)) {
         throw std::invalid_argument("message '" + m.name + "' (id " + std::to_string(m.id) +
@@ -70,30 +71,24 @@ double unit_to_si(const std::string& unit) {
       {"s", 1.0},        {"deg", kPi / 180}, {"deg/s", kPi / 180},  {"km/h", 1.0 / 3.6},   {"kph", 1.0 / 3.6},
       {"rpm", 2 * kPi / 60}, {"g", 9.80665}, {"kN", 1000.0},        {"mV", 1e-3},          {"ms", 1e-3},
       {"%", 0.01},
+      // As real DBCs write them (VW PQ, opendbc vw_pq.dbc): German and decorated spellings.
+      // "Â°" is what cantools makes of a UTF-8 "°" read as cp1252.
+      {"Grad", kPi / 180}, {"\u00B0", kPi / 180}, {"\u00B0Grad", kPi / 180}, {"\u00C2\u00B0Grad", kPi / 180},
+      {"deg/sec", kPi / 180}, {"deg/sek", kPi / 180}, {"Grad/s", kPi / 180}, {"Grad/sec", kPi / 180},
+      {"Grad/sek", kPi / 180}, {"\u00B0/s", kPi / 180}, {"\u00B0Grad/s", kPi / 180}, {"\u00C2\u00B0Grad/s", kPi / 180},
+      {"U/min", 2 * kPi / 60}, {"1/min", 2 * kPi / 60}, {"m/s\u00B2", 1.0}, {"Unit_MeterPerSeconSquar", 1.0},
+      {"Unit_KiloMeterPerHour", 1.0 / 3.6}, {"Unit_DegreOfArc", kPi / 180}, {"Unit_DegreOfArcPerSecon", kPi / 180},
   };
   for (const auto& e : table) {
     if (unit == e.name) return e.factor;
   }
   std::string known;
   for (const auto& e : table) {
+    if (std::string(e.name) == "Grad") break;  // the DBC spellings that follow are aliases
     if (*e.name) known += std::string(known.empty() ? "" : ", ") + e.name;
   }
-  throw std::invalid_argument("unit: expected one of " + known + " (or empty), got '" + unit + "'");
-}
-
-std::uint8_t compute_checksum(ChecksumKind kind, const std::uint8_t* data, std::size_t length,
-                              std::size_t skip_byte) noexcept {
-  std::uint8_t acc = kind == ChecksumKind::crc8_sae_j1850 ? 0xFF : 0x00;
-  for (std::size_t k = 0; k < length; ++k) {
-    if (k == skip_byte) continue;
-    if (kind == ChecksumKind::xor8) {
-      acc ^= data[k];
-    } else if (kind == ChecksumKind::crc8_sae_j1850) {
-      acc ^= data[k];
-      for (int b = 0; b < 8; ++b) acc = static_cast<std::uint8_t>((acc & 0x80) ? (acc << 1) ^ 0x1D : acc << 1);
-    }
-  }
-  return kind == ChecksumKind::crc8_sae_j1850 ? static_cast<std::uint8_t>(acc ^ 0xFF) : acc;
+  throw std::invalid_argument("unit: expected one of " + known + ", a DBC spelling of them (Grad/sec, \u00B0Grad, U/min, "
+                              "...; docs/can.md) or empty, got '" + unit + "'");
 }
 
 struct SignalSupervisor::Plan {
@@ -106,8 +101,10 @@ struct SignalSupervisor::Plan {
     std::int64_t counter_modulus = 0;
     int checksum = -1;
     std::size_t checksum_byte = 0;
+    int sign = -1;  // signal index of the sign bit (1 = negative), -1 = none
     int valid = -1;
     bool check_range = false;
+    bool overruns = false;  // lenient DBC: the signal may lie beyond the frame
     double minimum = 0.0, maximum = 0.0;
     double scale = 1.0, bias = 0.0;
     std::int64_t latency_ns = 0;
@@ -178,7 +175,7 @@ SignalSupervisor::SignalSupervisor(const CanConfig& config)
       p.counter = index_of(m.counter, "counter");
       const unsigned size = msg->signals[static_cast<std::size_t>(p.counter)].size;
       if (size > 32) throw std::invalid_argument(where + ".counter: expected a counter of at most 32 bits, got " + std::to_string(size));
-      p.counter_modulus = std::int64_t{1} << size;
+      p.counter_modulus = can::counter_modulus(m.checksum_spec.kind, size);
     }
     if (!m.checksum.empty()) {
       p.checksum = index_of(m.checksum, "checksum");
@@ -186,11 +183,21 @@ SignalSupervisor::SignalSupervisor(const CanConfig& config)
       const bool aligned = cs.size == 8 && ((cs.byte_order == ByteOrder::little_endian && cs.start_bit % 8 == 0) ||
                                             (cs.byte_order == ByteOrder::big_endian && cs.start_bit % 8 == 7));
       if (!aligned) throw std::invalid_argument(where + ".checksum: expected an 8-bit signal on a byte boundary");
-      if (m.checksum_kind == ChecksumKind::none) throw std::invalid_argument(where + ".checksum_kind: required with checksum");
+      if (m.checksum_spec.kind == ChecksumKind::none) throw std::invalid_argument(where + ".checksum_kind: required with checksum");
+      const bool e2e = m.checksum_spec.kind == ChecksumKind::autosar_e2e_p1 || m.checksum_spec.kind == ChecksumKind::autosar_e2e_p2;
+      if (e2e && p.counter < 0) throw std::invalid_argument(where + ".counter: required with an AUTOSAR E2E checksum (the Data ID depends on it)");
       p.checksum_byte = cs.start_bit / 8;
     }
     if (!m.valid_signal.empty()) p.valid = index_of(m.valid_signal, "valid_signal");
+    if (!m.sign_signal.empty()) {
+      p.sign = index_of(m.sign_signal, "sign_signal");
+      if (msg->signals[static_cast<std::size_t>(p.sign)].size != 1) {
+        throw std::invalid_argument(where + ".sign_signal: expected a 1-bit signal, got " +
+                                    std::to_string(msg->signals[static_cast<std::size_t>(p.sign)].size) + " bits");
+      }
+    }
     p.check_range = sig.minimum < sig.maximum;
+    p.overruns = sig.overruns_message;
     p.minimum = sig.minimum, p.maximum = sig.maximum;
     p.scale = m.unit_factor * m.gain;
     p.bias = m.bias;
@@ -293,7 +300,9 @@ void SignalSupervisor::on_frame(const Frame& f) noexcept {
     return;
   }
   const auto& mapped = plan_->by_message[bus][static_cast<std::size_t>(r.message)];
-  const bool decoded = r.status == DecodeStatus::ok || r.status == DecodeStatus::longer_than_defined;
+  // A lenient-mode signal beyond the frame is absent; the rest of the frame is good.
+  const bool decoded = r.status == DecodeStatus::ok || r.status == DecodeStatus::longer_than_defined ||
+                       r.status == DecodeStatus::signal_beyond_frame;
   if (!decoded) ++counters_.decode_errors;
   for (std::size_t k : mapped) {
     const Plan::Mapped& p = plan_->mapped[k];
@@ -303,19 +312,24 @@ void SignalSupervisor::on_frame(const Frame& f) noexcept {
       continue;
     }
     std::uint16_t faults = 0;
+    std::int64_t counter_raw = 0;
+    if (p.counter >= 0) {
+      decoder.raw_value(r.message, static_cast<std::size_t>(p.counter), f, counter_raw);
+      counter_raw &= p.counter_modulus == 15 ? 15 : p.counter_modulus - 1;
+    }
     if (p.checksum >= 0) {
       const std::size_t len = decoder.database().messages[static_cast<std::size_t>(r.message)].length;
-      const std::uint8_t want = compute_checksum(config_.signals[k].checksum_kind, f.data.data(), len, p.checksum_byte);
+      const std::uint8_t want = expected_checksum(config_.signals[k].checksum_spec, f.data.data(), len, p.checksum_byte,
+                                                  static_cast<std::uint8_t>(counter_raw));
       if (f.data[p.checksum_byte] != want) {
         faults |= quality::checksum_failure;
         ++counters_.checksum_failures;
       }
     }
     if (p.counter >= 0 && !(faults & quality::checksum_failure)) {
-      std::int64_t raw = 0;
-      decoder.raw_value(r.message, static_cast<std::size_t>(p.counter), f, raw);
-      raw &= p.counter_modulus - 1;
-      if (st.last_counter >= 0 && raw != (st.last_counter + 1) % p.counter_modulus) {
+      const std::int64_t raw = counter_raw;
+      // E2E P1 counters run 0..14; 15 is never sent, so it is a fault too.
+      if (raw >= p.counter_modulus || (st.last_counter >= 0 && raw != (st.last_counter + 1) % p.counter_modulus)) {
         faults |= quality::counter_gap;
         ++counters_.counter_gaps;
       }
@@ -324,9 +338,17 @@ void SignalSupervisor::on_frame(const Frame& f) noexcept {
     if (p.valid >= 0 && plan_->present[static_cast<std::size_t>(p.valid)] && plan_->values[static_cast<std::size_t>(p.valid)] == 0.0) {
       faults |= quality::invalid;
     }
-    if (!plan_->present[p.signal]) continue;  // multiplexed out in this frame
-    const double v = plan_->values[p.signal];
-    if (p.check_range && (v <= p.minimum || v >= p.maximum)) faults |= quality::saturated;
+    if (!plan_->present[p.signal]) {
+      // Multiplexed out in this frame, or (lenient DBC) beyond this frame's bytes.
+      if (r.status == DecodeStatus::signal_beyond_frame && p.overruns) accept(p.input, 0.0, f.t_ns - p.latency_ns, quality::invalid);
+      continue;
+    }
+    double v = plan_->values[p.signal];
+    // Magnitude + sign bit (VW: LW1_LRW + LW1_LRW_Sign): the range check is on the magnitude.
+    const bool negative = p.sign >= 0 && plan_->present[static_cast<std::size_t>(p.sign)] &&
+                          plan_->values[static_cast<std::size_t>(p.sign)] != 0.0;
+    if (p.check_range && ((p.sign < 0 && v <= p.minimum) || v >= p.maximum)) faults |= quality::saturated;
+    if (negative) v = -v;
     accept(p.input, v * p.scale + p.bias, f.t_ns - p.latency_ns, faults);
   }
 }

@@ -63,6 +63,10 @@ SIG_VALTYPE_ 261 F32 : 1;
 SIG_VALTYPE_ 261 F32Moto : 1;
 )";
 
+// The fixture's "Always" shares bit 23 with A and B: cantools strict=True rejects that, so
+// the decoding tests read it leniently (as the cantools parity test does).
+constexpr DbcOptions kLenient{false};
+
 Frame frame_of(std::uint32_t id, std::initializer_list<int> bytes, bool extended = false) {
   Frame f;
   f.id = id;
@@ -88,7 +92,7 @@ Decoded run(const Decoder& d, const Frame& f) {
 }  // namespace
 
 TEST(Dbc, ParsesMessagesSignalsAndSkipsTheRest) {
-  const auto db = parse_dbc(kEdgeDbc, "edge.dbc");
+  const auto db = parse_dbc(kEdgeDbc, "edge.dbc", kLenient);
   ASSERT_EQ(db.messages.size(), 7u);
   const Message* muxed = db.find("Muxed");
   ASSERT_NE(muxed, nullptr);
@@ -97,7 +101,9 @@ TEST(Dbc, ParsesMessagesSignalsAndSkipsTheRest) {
   EXPECT_EQ(muxed->multiplexer, 0);
   const Signal* b = muxed->find_signal("B");
   ASSERT_NE(b, nullptr);
-  EXPECT_EQ(b->multiplexer_value, 1);
+  EXPECT_EQ(b->multiplexer, 0);
+  ASSERT_EQ(b->multiplexer_ids.size(), 1u);
+  EXPECT_EQ(b->multiplexer_ids[0].first, 1);
   EXPECT_EQ(b->type, ValueType::signed_integer);
   const Signal* mux = muxed->find_signal("Mux");
   ASSERT_EQ(mux->value_descriptions.size(), 2u);
@@ -115,7 +121,7 @@ TEST(Dbc, ParsesMessagesSignalsAndSkipsTheRest) {
 }
 
 TEST(Decoder, MotorolaSignalsCrossingBytes) {
-  const Decoder d(parse_dbc(kEdgeDbc));
+  const Decoder d(parse_dbc(kEdgeDbc, "<dbc>", kLenient));
   // Twelve: MSB at byte0 bit7 -> byte0 (8 bits) then byte1 bits 7..4: 0xAB, 0xC -> 0xABC.
   // Thirteen: MSB at bit 26 = byte3 bit2 -> byte3 bits 2..0 (3), byte4 (8), byte5 bits 7..6 (2):
   //   0b101, 0xFF, 0b10 -> 5*1024 + 255*4 + 2 = 6142.
@@ -126,7 +132,7 @@ TEST(Decoder, MotorolaSignalsCrossingBytes) {
 }
 
 TEST(Decoder, SixtyFourBitSignals) {
-  const Decoder d(parse_dbc(kEdgeDbc));
+  const Decoder d(parse_dbc(kEdgeDbc, "<dbc>", kLenient));
   const auto f = [](std::uint32_t id) { return frame_of(id, {0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07, 0x88}); };
   // Intel: bytes little-endian -> 0x8807060504030201.
   EXPECT_EQ(run(d, f(257)).values[0], static_cast<double>(0x8807060504030201ull));
@@ -137,7 +143,7 @@ TEST(Decoder, SixtyFourBitSignals) {
 }
 
 TEST(Decoder, NegativeFactorAndOffset) {
-  const Decoder d(parse_dbc(kEdgeDbc));
+  const Decoder d(parse_dbc(kEdgeDbc, "<dbc>", kLenient));
   // Neg: raw 0xFE = -2 -> -2 * -0.5 + 10 = 11.
   // Cross: Intel bits 12..23 = byte1 high nibble (low 4 bits of raw) + byte2 (high 8):
   //   byte1 = 0x70, byte2 = 0x12 -> raw 0x127 = 295 -> 295 * 0.25 - 100 = -26.25.
@@ -148,7 +154,7 @@ TEST(Decoder, NegativeFactorAndOffset) {
 }
 
 TEST(Decoder, Multiplexer) {
-  const Decoder d(parse_dbc(kEdgeDbc));
+  const Decoder d(parse_dbc(kEdgeDbc, "<dbc>", kLenient));
   // Mux = 1 selects B: raw 0xFFFF = -1 -> -1 - 5 = -6; A absent; Always = byte2 bit7.
   auto r = run(d, frame_of(512, {0x01, 0xFF, 0xFF}, true));
   ASSERT_EQ(r.result.status, DecodeStatus::ok);
@@ -172,7 +178,7 @@ TEST(Decoder, Multiplexer) {
 }
 
 TEST(Decoder, FloatSignals) {
-  const Decoder d(parse_dbc(kEdgeDbc));
+  const Decoder d(parse_dbc(kEdgeDbc, "<dbc>", kLenient));
   // F32 Intel: 1.5f = 0x3FC00000 -> bytes 00 00 C0 3F. F32Moto from bit 39 (byte4 MSB):
   // -2.0f = 0xC0000000 big-endian, then *2 + 1 = -3.
   const auto r = run(d, frame_of(261, {0x00, 0x00, 0xC0, 0x3F, 0xC0, 0x00, 0x00, 0x00}));
@@ -181,7 +187,7 @@ TEST(Decoder, FloatSignals) {
 }
 
 TEST(Decoder, LengthAndKindChecks) {
-  const Decoder d(parse_dbc(kEdgeDbc));
+  const Decoder d(parse_dbc(kEdgeDbc, "<dbc>", kLenient));
   EXPECT_EQ(run(d, frame_of(260, {0xFE, 0x70})).result.status, DecodeStatus::too_short);
   EXPECT_EQ(run(d, frame_of(260, {0xFE, 0x70, 0x12, 0x00})).result.status, DecodeStatus::longer_than_defined);
   Frame rtr = frame_of(260, {});
@@ -191,7 +197,7 @@ TEST(Decoder, LengthAndKindChecks) {
 }
 
 TEST(Decoder, EncodeInvertsDecode) {
-  const Decoder d(parse_dbc(kEdgeDbc));
+  const Decoder d(parse_dbc(kEdgeDbc, "<dbc>", kLenient));
   const int scaled = d.find(260, false);
   const double values[2] = {11.0, -26.25};
   Frame f;
@@ -222,14 +228,15 @@ TEST(Dbc, ErrorsNameLineAndProblem) {
             "bad.dbc:2: signal 'S': byte order must be 0 (Motorola) or 1 (Intel), got 2");
   EXPECT_EQ(message_of("BO_ 1 M: 8 X\n SG_ S : 0|8@1+ (1,0) [0|0] \"\" X\n SG_ S : 8|8@1+ (1,0) [0|0] \"\" X\n"),
             "bad.dbc:3: message 'M': duplicate signal 'S'");
-  EXPECT_EQ(message_of("BO_ 1 M: 8 X\n SG_ S m1 : 0|8@1+ (1,0) [0|0] \"\" X\n"),
-            "bad.dbc:1: message 'M': signal 'S' is multiplexed (m1) but no signal is the multiplexer (M)");
-  EXPECT_EQ(message_of("BO_ 2048 M: 8 X\n"), "bad.dbc:1: message id 2048: out of range for a 11-bit id");
+  // mN without an M is read as a plain signal (cantools), with a note.
+  EXPECT_EQ(message_of("BO_ 1 M: 8 X\n SG_ S m1 : 0|8@1+ (1,0) [0|0] \"\" X\n"), "no error");
+  EXPECT_EQ(message_of("BO_ 2048 M: 8 X\n"), "bad.dbc:1: message 'M': id 2048 is out of range for a 11-bit id");
   EXPECT_EQ(message_of("BO_ 1 M: 8 X\nBO_ 1 N: 8 X\n"), "bad.dbc:2: duplicate message id 1");
   EXPECT_EQ(message_of("BO_ 1 M: 8 X\n SG_ S : 0|8@1+ (x,0) [0|0] \"\" X\n"),
-            "bad.dbc:2: expected factor (a number), got 'x,0)'");
+            "bad.dbc:2: expected factor (a number), got 'x'");
+  EXPECT_EQ(message_of(kEdgeDbc), "bad.dbc:32: message 'Muxed': signals 'Always' and 'B' overlap");
   EXPECT_EQ(message_of(" SG_ S : 0|8@1+ (1,0) [0|0] \"\" X\n"), "bad.dbc:1: SG_ outside a message (no BO_ before it)");
-  EXPECT_EQ(message_of("CM_ \"open"), "bad.dbc:1: unterminated string in string");
+  EXPECT_EQ(message_of("CM_ \"open"), "bad.dbc:1: unterminated string");
 }
 
 TEST(Dbc, BundledFilesLoad) {

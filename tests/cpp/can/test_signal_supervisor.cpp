@@ -265,13 +265,14 @@ TEST(CanConfig, ErrorsNameTheKeyPath) {
   EXPECT_EQ(error_of(base + "[signals.ay]\nbus = \"vehicle\"\nmessage = \"ESC_Dynamics\"\nsignal = \"LateralAcceleration\"\n"
                             "unit = \"furlong\"\n"),
             "can.signals.ay.unit: expected one of -, rad, rad/s, m/s, m/s^2, m/s2, m/s/s, N, V, s, deg, deg/s, km/h, kph, "
-            "rpm, g, kN, mV, ms, % (or empty), got 'furlong'");
+            "rpm, g, kN, mV, ms, %, a DBC spelling of them (Grad/sec, \u00B0Grad, U/min, ...; docs/can.md) or empty, "
+            "got 'furlong'");
   EXPECT_EQ(error_of(base + "[signals.ay]\nbus = \"vehicle\"\nmessage = \"ESC_Dynamics\"\nsignal = \"LateralAcceleration\"\n"
                             "timeout = 1\n"),
             "can.signals.ay.timeout: unknown key");
   EXPECT_EQ(error_of(base + "[signals.ay]\nbus = \"vehicle\"\nmessage = \"ESC_Dynamics\"\nsignal = \"YawRate\"\n"
                             "checksum = \"DYN_Checksum\"\n"),
-            "can.signals.ay.checksum_kind: required with checksum (xor8 or crc8_sae_j1850)");
+            "can.signals.ay.checksum_kind: required with checksum (xor8, crc8_sae_j1850, autosar_e2e_p1 or autosar_e2e_p2)");
   EXPECT_EQ(error_of("[buses.vehicle]\ndbc = \"nope.dbc\"\n"),
             "can.buses.vehicle.dbc: DBC '" + kDbcDir + "/nope.dbc': cannot open: No such file or directory");
   EXPECT_EQ(error_of("[buses]\n"), "can.buses: expected at least one bus, got an empty table");

@@ -20,8 +20,10 @@ enum class DecodeStatus : std::uint8_t {
   too_short = 2,         // fewer payload bytes than the message defines: nothing decoded
   not_data_frame = 3,    // remote or error frame
   longer_than_defined = 4,  // more bytes than defined: decoded, extra bytes ignored (as cantools)
-  unknown_multiplexer = 5,  // multiplexer value selects no signal group: only the multiplexer and
-                            // unmultiplexed signals are present
+  unknown_multiplexer = 5,  // a multiplexer's value selects nothing (no child signal, no VAL_ entry):
+                            // the signals it would select are absent (cantools refuses the frame)
+  signal_beyond_frame = 6,  // lenient-mode signals that overrun the message and the frame: those are
+                            // absent, the others decoded (cantools refuses the frame)
 };
 
 const char* to_string(DecodeStatus status) noexcept;
@@ -52,7 +54,7 @@ class Decoder {
   bool raw_value(int message, std::size_t signal, const Frame& frame, std::int64_t& raw) const noexcept;
 
   // Encodes physical values (one per signal of the message; multiplexed signals not
-  // selected by values[multiplexer] are skipped) into frame data, rounding to the nearest
+  // selected by their multiplexer's value in `values` are skipped) into frame data, rounding to the nearest
   // raw step and saturating at the raw range. Sets id, length, extended; noexcept.
   bool encode(int message, const double* values, Frame& frame) const noexcept;
 
@@ -63,8 +65,8 @@ class Decoder {
     unsigned first_signal = 0;
     unsigned signal_count = 0;
     unsigned length = 0;
-    int multiplexer = -1;   // local index
-    bool has_multiplexed = false;
+    int multiplexer = -1;   // local index of the first root multiplexer (encode)
+    unsigned first_order = 0;  // evaluation order (multiplexers before what they select) in order_
   };
 
   Database database_;
@@ -72,7 +74,12 @@ class Decoder {
   std::vector<std::uint32_t> sorted_keys_;  // lookup: key → message index
   std::vector<int> sorted_index_;
   std::vector<SignalPlan> signals_;
+  std::vector<unsigned> order_;              // per message: local signal indices, parents first
+  std::vector<MultiplexerRange> ranges_;     // pool of multiplexer id ranges
   std::size_t max_signals_ = 0;
+
+  bool present_in(const MessagePlan& mp, const std::uint8_t* present, const std::uint8_t* data, unsigned i,
+                  unsigned length, bool& overrun) const noexcept;
 
  public:
   ~Decoder();

@@ -17,6 +17,7 @@
 
 #include "tyrefric/can/bus_state.hpp"
 #include "tyrefric/can/canopen.hpp"
+#include "tyrefric/can/checksum.hpp"
 #include "tyrefric/can/dbc.hpp"
 #include "tyrefric/can/decoder.hpp"
 #include "tyrefric/can/frame.hpp"
@@ -45,19 +46,12 @@ inline constexpr std::uint16_t invalid = 0x0040;           // the source says in
 inline constexpr std::uint16_t never_received = 0x0080;
 }  // namespace quality
 
-enum class ChecksumKind : std::uint8_t {
-  none = 0,
-  xor8 = 1,             // XOR of all other payload bytes
-  crc8_sae_j1850 = 2,   // CRC-8, poly 0x1D, init 0xFF, final XOR 0xFF, over the other bytes in order
-};
-
-std::uint8_t compute_checksum(ChecksumKind kind, const std::uint8_t* data, std::size_t length,
-                              std::size_t skip_byte) noexcept;
-
 struct BusConfig {
   std::string name;       // "vehicle", "optical", "tierod", ...
   std::vector<std::string> dbc_paths;  // resolved DBC paths; several are merged (ids must not clash)
   std::string interface;  // SocketCAN interface / interface name in logs
+  bool dbc_strict = true;  // false: DBCs read like cantools strict=False (overrunning signals kept)
+  bool fd = false;         // receive CAN FD frames live (CAN_RAW_FD_FRAMES)
 };
 
 struct SignalMapping {
@@ -70,9 +64,10 @@ struct SignalMapping {
   double bias = 0.0;                // added last [SI]
   std::int64_t timeout_ns = 100000000;
   std::int64_t latency_ns = 0;      // sample time = frame time − latency
+  std::string sign_signal;          // optional 1-bit sign of a magnitude signal (VW: 1 = negative)
   std::string counter;              // optional rolling-counter signal of the same message
   std::string checksum;             // optional checksum signal (whole byte)
-  ChecksumKind checksum_kind = ChecksumKind::none;
+  ChecksumSpec checksum_spec;       // its kind (and E2E Data IDs), see can/checksum.hpp
   std::string valid_signal;         // optional 1 = valid flag of the same message
 };
 
@@ -102,7 +97,8 @@ struct CanConfig {
 Database load_bus_database(const BusConfig& bus);
 
 // Unit names the mapping understands and their factor to SI ("deg" → π/180, "km/h" → 1/3.6,
-// "rpm" → 2π/60, ...). Throws std::invalid_argument for an unknown unit.
+// "rpm" → 2π/60, ...), including units as real DBCs write them ("Grad/sec", "°Grad",
+// "U/min", "deg/sek"). Throws std::invalid_argument for an unknown unit.
 double unit_to_si(const std::string& unit);
 
 // Whole-file loading for programs (the `[can]` table of a TOML config). `dbc_directory`
