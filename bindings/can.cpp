@@ -11,6 +11,7 @@
 
 #include "bind.hpp"
 #include "tyrefric/can/candump_log.hpp"
+#include "tyrefric/can/checksum.hpp"
 #include "tyrefric/can/dbc.hpp"
 #include "tyrefric/can/decoder.hpp"
 
@@ -246,6 +247,34 @@ void write_candump(const std::string& path, Array<std::int64_t> t_ns, Array<std:
   writer.close();
 }
 
+// The checksum byte a sender puts into `checksum_byte` (the one C++ implementation, so that a
+// Python bus writer and the supervisor agree).
+int expected_checksum(const std::string& kind, const py::bytes& payload, std::size_t checksum_byte, unsigned counter,
+                      unsigned data_id, const std::string& data_id_mode, const std::vector<unsigned>& data_id_list) {
+  can::ChecksumSpec spec;
+  const std::string data = payload;
+  bool known = false;
+  for (auto k : {can::ChecksumKind::xor8, can::ChecksumKind::crc8_sae_j1850, can::ChecksumKind::autosar_e2e_p1,
+                 can::ChecksumKind::autosar_e2e_p2}) {
+    if (kind == can::to_string(k)) spec.kind = k, known = true;
+  }
+  if (!known) throw std::invalid_argument("checksum kind: expected xor8, crc8_sae_j1850, autosar_e2e_p1 or autosar_e2e_p2, got '" + kind + "'");
+  if (checksum_byte >= data.size()) throw std::invalid_argument("checksum_byte " + std::to_string(checksum_byte) + " is outside the payload");
+  if (data_id > 0xFFFF) throw std::invalid_argument("data_id: expected 0..65535");
+  spec.data_id = static_cast<std::uint16_t>(data_id);
+  if (data_id_mode == "both") spec.data_id_mode = can::E2eDataIdMode::both;
+  else if (data_id_mode == "alternating") spec.data_id_mode = can::E2eDataIdMode::alternating;
+  else if (data_id_mode == "low") spec.data_id_mode = can::E2eDataIdMode::low;
+  else if (data_id_mode == "nibble") spec.data_id_mode = can::E2eDataIdMode::nibble;
+  else throw std::invalid_argument("data_id_mode: expected both, alternating, low or nibble, got '" + data_id_mode + "'");
+  if (spec.kind == can::ChecksumKind::autosar_e2e_p2 && data_id_list.size() != 16) {
+    throw std::invalid_argument("data_id_list: expected 16 Data IDs for autosar_e2e_p2, got " + std::to_string(data_id_list.size()));
+  }
+  for (std::size_t k = 0; k < data_id_list.size() && k < 16; ++k) spec.data_id_list[k] = static_cast<std::uint8_t>(data_id_list[k]);
+  return can::expected_checksum(spec, reinterpret_cast<const std::uint8_t*>(data.data()), data.size(), checksum_byte,
+                                static_cast<std::uint8_t>(counter));
+}
+
 }  // namespace
 
 void bind_can(py::module_& m) {
@@ -282,6 +311,9 @@ void bind_can(py::module_& m) {
       .def("find", &can::Decoder::find, py::arg("id"), py::arg("extended") = false)
       .def_property_readonly("max_signal_count", &can::Decoder::max_signal_count)
       .def("decode_arrays", &decode_arrays, py::arg("ids"), py::arg("extended"), py::arg("data"), py::arg("lengths"));
+  m.def("expected_checksum", &expected_checksum, py::arg("kind"), py::arg("payload"), py::arg("checksum_byte"),
+        py::arg("counter") = 0, py::arg("data_id") = 0, py::arg("data_id_mode") = "both",
+        py::arg("data_id_list") = std::vector<unsigned>{});
   m.def("read_candump_frames", &read_candump_frames, py::arg("path"), py::arg("strict") = false);
   m.def("read_candump_decoded", &read_candump_decoded, py::arg("path"), py::arg("decoder"), py::arg("strict") = false);
   m.def("write_candump", &write_candump, py::arg("path"), py::arg("t_ns"), py::arg("bus"), py::arg("ids"),

@@ -93,6 +93,17 @@ def load_dbc(dbc: DbcLike, strict: bool = True) -> Dbc:
     return Dbc.load(text, strict)
 
 
+def expected_checksum(kind: str, payload: bytes, checksum_byte: int, counter: int = 0, data_id: int = 0,
+                      data_id_mode: str = "both", data_id_list: Optional[List[int]] = None) -> int:
+    """The checksum byte a sender writes (the C++ implementation the supervisor checks with).
+
+    ``kind``: ``xor8`` (VW PQ), ``crc8_sae_j1850``, ``autosar_e2e_p1`` (``data_id``,
+    ``data_id_mode``) or ``autosar_e2e_p2`` (``data_id_list``: 16 Data IDs, one per counter
+    value, as VW MQB). See cpp/include/tyrefric/can/checksum.hpp."""
+    return int(_can.expected_checksum(kind, bytes(payload), checksum_byte, counter, data_id, data_id_mode,
+                                      list(data_id_list or [])))
+
+
 def _frame_table(result: Mapping[str, Any], dbc: Dbc, t_ns: np.ndarray, bus: np.ndarray,
                  bus_names: List[str]) -> pd.DataFrame:
     message = np.asarray(result["message"])
@@ -235,6 +246,6 @@ def read_log(path: PathLike, dbc: DbcLike) -> pd.DataFrame:
 
 
 __all__ = [
-    "BUNDLED_DBCS", "CandumpParseError", "DBC_DIR", "Dbc", "DecodeStatus", "bundled_dbc", "decode",
+    "BUNDLED_DBCS", "CandumpParseError", "DBC_DIR", "Dbc", "DecodeStatus", "bundled_dbc", "decode", "expected_checksum",
     "frames_from_messages", "load_dbc", "read_candump", "read_log",
 ]

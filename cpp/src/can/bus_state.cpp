@@ -19,6 +19,12 @@ void BusStateModel::set(BusState s, std::int64_t t_ns) noexcept {
   ++counters_.state_changes;
 }
 
+void BusStateModel::restart(std::int64_t t_ns) noexcept {
+  set(BusState::error_active, t_ns);
+  counters_known_ = false;
+  tx_errors_ = rx_errors_ = 0;
+}
+
 bool BusStateModel::on_frame(const Frame& f) noexcept {
   if (f.kind != FrameKind::error) return false;
   const BusState before = state_;

@@ -2,6 +2,8 @@
 // parsing, link-loss handling and rebinding. All buffers are sized at construction.
 #include "tyrefric/can/socketcan_reader.hpp"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -46,6 +48,12 @@ struct Timespec64 {
   std::int64_t nsec;
 };
 static_assert(sizeof(Timespec64) == 16, "kernel timespec layout");
+
+std::int64_t realtime_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
 
 std::int64_t monotonic_ns() noexcept {
   timespec ts{};
@@ -256,13 +264,28 @@ bool frame_from_datagram(const void* bytes, std::size_t size, Frame& f) noexcept
   return false;
 }
 
-void stamp_frame(const ReceiveMeta& meta, bool prefer_hardware, Frame& f) noexcept {
-  if (prefer_hardware && meta.has_hardware_stamp) {
+void stamp_frame(const ReceiveMeta& meta, bool prefer_hardware, Frame& f, bool monotonic_only) noexcept {
+  if (monotonic_only) {
+    f.t_ns = monotonic_ns(), f.clock = ClockDomain::monotonic;
+  } else if (prefer_hardware && meta.has_hardware_stamp) {
     f.t_ns = meta.hardware_ns, f.clock = ClockDomain::hardware;
   } else if (meta.has_software_stamp) {
     f.t_ns = meta.software_ns, f.clock = ClockDomain::kernel_software;
   } else {
-    f.t_ns = monotonic_ns(), f.clock = ClockDomain::monotonic;
+    f.t_ns = realtime_ns(), f.clock = ClockDomain::realtime;
+  }
+}
+
+void sort_by_time(Frame* frames, std::size_t n) noexcept {
+  for (std::size_t i = 1; i < n; ++i) {
+    if (frames[i].t_ns >= frames[i - 1].t_ns) continue;
+    Frame moving = frames[i];
+    std::size_t j = i;
+    while (j > 0 && frames[j - 1].t_ns > moving.t_ns) {
+      frames[j] = frames[j - 1];
+      --j;
+    }
+    frames[j] = moving;
   }
 }
 
@@ -322,6 +345,8 @@ std::unique_ptr<SocketCanReader> SocketCanReader::adopt(std::vector<int> sockets
   std::unique_ptr<SocketCanReader> owner(new SocketCanReader(std::move(options), true));
   SocketCanReader& reader = *owner;
   reader.buses_.resize(sockets.size());
+  std::size_t owned = 0;  // sockets[0..owned) belong to buses (the destructor closes them)
+  try {
   for (std::size_t i = 0; i < sockets.size(); ++i) {
     Bus& bus = reader.buses_[i];
     bus.name = "adopted" + std::to_string(i);
@@ -332,12 +357,20 @@ std::unique_ptr<SocketCanReader> SocketCanReader::adopt(std::vector<int> sockets
     }
     fcntl(sockets[i], F_SETFL, fcntl(sockets[i], F_GETFL) | O_NONBLOCK);
     bus.fd = sockets[i];
+    owned = i + 1;
     epoll_event ev{};
     ev.events = EPOLLIN;
     ev.data.u32 = static_cast<std::uint32_t>(i);
     if (epoll_ctl(reader.epoll_fd_, EPOLL_CTL_ADD, bus.fd, &ev) < 0) {
       throw SocketCanError(SocketCanErrorKind::system, bus.name, errno, "epoll_ctl(ADD) failed on an adopted socket");
     }
+  }
+  } catch (...) {
+    // The reader took ownership of every socket: close the ones no bus holds yet.
+    for (std::size_t k = owned; k < sockets.size(); ++k) {
+      if (sockets[k] >= 0 && fcntl(sockets[k], F_GETFD) >= 0) close(sockets[k]);
+    }
+    throw;
   }
   return owner;
 }
@@ -396,7 +429,10 @@ bool SocketCanReader::try_reopen(std::size_t i) noexcept {
     ifreq ifr{};
     std::memcpy(ifr.ifr_name, bus.name.c_str(), bus.name.size());
     if (ioctl(bus.fd, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_UP)) {
+      // ip link set down/up restarts the controller without CAN_ERR_RESTARTED: a bus-off
+      // seen before is over.
       bus.health.link = LinkState::up;
+      bus.health.bus_state.restart(realtime_ns());
       ++bus.health.rebinds;
       return true;
     }
@@ -421,6 +457,7 @@ bool SocketCanReader::try_reopen(std::size_t i) noexcept {
   bus.fd = fd;
   bus.last_drop_counter = 0;  // a new socket counts from zero
   bus.health.link = LinkState::up;
+  bus.health.bus_state.restart(realtime_ns());  // a re-created interface starts afresh
   ++bus.health.rebinds;
   return true;
 }
@@ -429,6 +466,7 @@ std::size_t SocketCanReader::drain(std::size_t i, Frame* frames, std::size_t cap
   Bus& bus = buses_[i];
   Buffers& b = *buffers_;
   const bool prefer_hw = options_.timestamps == TimestampMode::prefer_hardware;
+  const bool monotonic_only = options_.timestamps == TimestampMode::none;
   std::size_t n = 0;
   while (n < capacity && bus.fd >= 0) {
     const unsigned want = static_cast<unsigned>(capacity - n < options_.batch ? capacity - n : options_.batch);
@@ -474,8 +512,9 @@ std::size_t SocketCanReader::drain(std::size_t i, Frame* frames, std::size_t cap
         ++bus.health.malformed;
         continue;
       }
-      stamp_frame(meta, prefer_hw, f);
+      stamp_frame(meta, prefer_hw, f, monotonic_only);
       f.bus = static_cast<std::uint8_t>(i);
+      f.local = (h.msg_flags & MSG_DONTROUTE) != 0;  // CAN_RAW: sent from this host
       if (f.kind == FrameKind::error) {
         ++bus.health.error_frames;
         bus.health.bus_state.on_frame(f);
@@ -496,7 +535,16 @@ std::size_t SocketCanReader::poll(Frame* frames, std::size_t capacity, int timeo
     if (buses_[i].health.link != LinkState::up && !buses_[i].adopted && now >= buses_[i].next_rebind_ns) try_reopen(i);
   }
   std::size_t n = 0;
-  const int ready = epoll_wait(epoll_fd_, buffers_->events, kMaxEvents, capacity == 0 ? 0 : timeout_ms);
+  // A lost interface is retried only here: never sleep past the next retry (with every
+  // interface gone the epoll set is empty and an unbounded wait would never return).
+  int wait_ms = capacity == 0 ? 0 : timeout_ms;
+  for (const auto& bus : buses_) {
+    if (bus.health.link == LinkState::up || bus.adopted) continue;
+    const std::int64_t until = (bus.next_rebind_ns - now + 999999) / 1000000;
+    const int cap = static_cast<int>(std::max<std::int64_t>(0, std::min<std::int64_t>(until, INT32_MAX)));
+    if (wait_ms < 0 || cap < wait_ms) wait_ms = cap;
+  }
+  const int ready = epoll_wait(epoll_fd_, buffers_->events, kMaxEvents, wait_ms);
   if (ready < 0 && errno != EINTR) {
     status = PollStatus::failed;
     return 0;
@@ -504,12 +552,14 @@ std::size_t SocketCanReader::poll(Frame* frames, std::size_t capacity, int timeo
   for (int e = 0; e < ready && n < capacity; ++e) {
     const std::size_t i = buffers_->events[e].data.u32;
     if (i >= buses_.size()) continue;
-    n += drain(i, frames + n, capacity - n);
+    const std::size_t got = drain(i, frames + n, capacity - n);
+    n += got;
     if ((buffers_->events[e].events & EPOLLHUP) && buses_[i].adopted && buses_[i].fd >= 0) {
-      // Hang-up with nothing left to read: the peer is gone.
-      if (n == 0) lose(i, EPIPE);
+      // Hang-up with nothing left to read on this bus: the peer is gone.
+      if (got == 0) lose(i, EPIPE);
     }
   }
+  sort_by_time(frames, n);  // buses are drained one after another
   bool all_up = true;
   for (const auto& bus : buses_) all_up = all_up && bus.health.link == LinkState::up;
   status = !all_up ? PollStatus::degraded : (n > 0 ? PollStatus::frames : PollStatus::timeout);

@@ -2,6 +2,8 @@
 // receive loop over socketpair(AF_UNIX, SOCK_SEQPACKET), the error kinds, a live vcan
 // test where the kernel allows one, and the bus-state model.
 #include <gtest/gtest.h>
+
+#include <fcntl.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <net/if.h>
@@ -197,7 +199,7 @@ TEST(ReceiveLoop, SocketpairCarriesRawFramesOnTwoBuses) {
   int classic_seen = 0, fd_seen = 0, error_seen = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const Frame& f = frames[k];
-    EXPECT_EQ(f.clock, ClockDomain::monotonic);  // AF_UNIX carries no SO_TIMESTAMPING
+    EXPECT_EQ(f.clock, ClockDomain::realtime);  // AF_UNIX carries no SO_TIMESTAMPING: CLOCK_REALTIME, not MONOTONIC
     if (f.kind == FrameKind::error) {
       ++error_seen;
       EXPECT_EQ(f.bus, 0);
@@ -396,4 +398,71 @@ TEST(BusStateModel, WarningPassiveBusOffRestart) {
   Frame data;
   EXPECT_FALSE(model.on_frame(data));  // data frames do not count
   EXPECT_EQ(model.counters().error_frames, 4u);
+}
+
+// Review fixes of issue 15 that the socketpair seam can show (the rest: docs/can.md).
+
+TEST(ReceiveLoop, HangupOfOneBusIsSeenWhileAnotherDeliversFrames) {
+  // EPOLLHUP used the whole batch's count: bus 0's frames hid bus 1's hang-up.
+  Pair bus0;
+  auto* bus1 = new Pair;
+  auto reader = SocketCanReader::adopt({bus0.reader, bus1->reader}, {});
+  delete bus1;
+  Frame frames[8];
+  PollStatus status;
+  for (int tries = 0; tries < 5 && reader->health(1).link == LinkState::up; ++tries) {
+    bus0.send(classic(0x100, {1}));
+    reader->poll(frames, 8, 50, status);
+  }
+  EXPECT_EQ(reader->health(1).link, LinkState::gone);
+  EXPECT_EQ(reader->health(0).link, LinkState::up);
+}
+
+TEST(ReceiveLoop, AdoptClosesEverySocketWhenItThrowsPartWay) {
+  Pair a, b, c;
+  const int closed = dup(b.reader);
+  close(closed);  // a descriptor number that is not open
+  const int third = c.reader;
+  c.reader = -1;  // adopt owns it now
+  EXPECT_THROW(SocketCanReader::adopt({a.reader, closed, third}, {}), SocketCanError);
+  a.reader = -1;  // closed by the reader's destructor
+  EXPECT_LT(fcntl(third, F_GETFD), 0);  // not leaked
+  EXPECT_EQ(errno, EBADF);
+}
+
+TEST(ReceiveLoop, FramesWithoutKernelStampUseTheSoftwareStampsClock) {
+  Frame f;
+  ReceiveMeta none;
+  timespec before{}, after{};
+  clock_gettime(CLOCK_REALTIME, &before);
+  stamp_frame(none, true, f);
+  clock_gettime(CLOCK_REALTIME, &after);
+  EXPECT_EQ(f.clock, ClockDomain::realtime);
+  EXPECT_GE(f.t_ns, before.tv_sec * 1000000000LL + before.tv_nsec);
+  EXPECT_LE(f.t_ns, after.tv_sec * 1000000000LL + after.tv_nsec);
+  stamp_frame(none, false, f, true);
+  EXPECT_EQ(f.clock, ClockDomain::monotonic);  // TimestampMode::none
+}
+
+TEST(ReceiveLoop, BatchesAreMergedByTimeStamp) {
+  Frame frames[6];
+  const std::int64_t t[6] = {10, 30, 50, 20, 40, 40};  // bus 0 drained, then bus 1
+  for (int k = 0; k < 6; ++k) frames[k].t_ns = t[k], frames[k].bus = k < 3 ? 0 : 1, frames[k].id = static_cast<std::uint32_t>(k);
+  sort_by_time(frames, 6);
+  const std::uint32_t want[6] = {0, 3, 1, 4, 5, 2};  // equal stamps keep their order
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(frames[k].id, want[k]) << k;
+}
+
+TEST(BusState, RestartOutsideTheErrorProtocolClearsBusOff) {
+  BusStateModel m;
+  Frame off;
+  off.kind = FrameKind::error;
+  off.id = error_class::bus_off;
+  off.t_ns = 100;
+  m.on_frame(off);
+  ASSERT_EQ(m.state(), BusState::bus_off);
+  m.restart(200);  // what the reader does when a downed link comes back up
+  EXPECT_EQ(m.state(), BusState::error_active);
+  EXPECT_EQ(m.last_change_ns(), 200);
+  EXPECT_EQ(m.last_bus_off_ns(), 100);
 }

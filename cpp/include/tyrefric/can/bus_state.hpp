@@ -60,6 +60,11 @@ class BusStateModel {
  public:
   // Applies one error frame (other frames are ignored). Returns true if the state changed.
   bool on_frame(const Frame& frame) noexcept;
+  // The controller was restarted outside the error-frame protocol (ip link set down/up,
+  // a re-created interface: Linux sends CAN_ERR_RESTARTED only for restart-ms or an
+  // explicit restart): back to error-active, error counters unknown. The last bus-off
+  // time is kept so hold-off windows after it still apply.
+  void restart(std::int64_t t_ns) noexcept;
 
   BusState state() const noexcept { return state_; }
   std::int64_t last_change_ns() const noexcept { return last_change_ns_; }

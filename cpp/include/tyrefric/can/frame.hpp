@@ -16,7 +16,9 @@ enum class ClockDomain : std::uint8_t {
   kernel_software = 1,  // SO_TIMESTAMPING software receive stamp (CLOCK_REALTIME)
   hardware = 2,         // controller's hardware stamp (raw or system-converted)
   file = 3,             // read from a log file
-  monotonic = 4,        // CLOCK_MONOTONIC stamp taken by tyrefric itself
+  monotonic = 4,        // CLOCK_MONOTONIC stamp taken by tyrefric itself (TimestampMode::none)
+  realtime = 5,         // CLOCK_REALTIME stamp taken by tyrefric: a frame the kernel did not
+                        // stamp, in the epoch of kernel_software stamps and the ECU's grid
 };
 
 // What a frame is.
@@ -46,6 +48,7 @@ struct Frame {
   std::uint8_t length = 0;                       // payload bytes (RTR: requested length)
   std::uint8_t raw_dlc = 0;                      // classic only: DLC 9..15 when length == 8, else 0
   std::uint8_t bus = 0;                          // index of the bus/interface it came from
+  bool local = false;                            // sent by this host (SocketCAN MSG_DONTROUTE), e.g. our own SYNC
   ClockDomain clock = ClockDomain::none;
   std::array<std::uint8_t, kFdMaxLength> data{};  // bytes beyond `length` are zero
 };

@@ -90,9 +90,16 @@ ReceiveMeta parse_control_messages(const msghdr& message) noexcept;
 // canfd_frame, 72 bytes) into a Frame. False for any other size or an invalid length.
 bool frame_from_datagram(const void* bytes, std::size_t size, Frame& frame) noexcept;
 
-// Stamps `frame` from `meta` (hardware if present and preferred, else software, else
-// CLOCK_MONOTONIC now).
-void stamp_frame(const ReceiveMeta& meta, bool prefer_hardware, Frame& frame) noexcept;
+// Stamps `frame` from `meta`: hardware if present and preferred, else the kernel's software
+// stamp, else CLOCK_REALTIME now (the software stamps' epoch, so one bus never mixes
+// CLOCK_MONOTONIC into CLOCK_REALTIME); `monotonic_only` (TimestampMode::none) always takes
+// CLOCK_MONOTONIC now.
+void stamp_frame(const ReceiveMeta& meta, bool prefer_hardware, Frame& frame, bool monotonic_only = false) noexcept;
+
+// Orders frames[0..n) by t_ns, keeping the order of equal stamps (a poll() batch drains one
+// bus after another; this merges them). Insertion sort: noexcept, no allocation, linear on
+// the already sorted per-bus runs it is given.
+void sort_by_time(Frame* frames, std::size_t n) noexcept;
 
 class SocketCanReader final : public FrameSource {
  public:
