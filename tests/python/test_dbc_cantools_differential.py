@@ -223,3 +223,18 @@ def test_lenient_report_names_what_it_kept() -> None:
     assert any(s["overruns_message"] for s in lh["signals"])
     with pytest.raises(ValueError, match=r"vw_pq\.dbc:\d+: .*(does not fit|overlap)"):
         tcan.Dbc.load(DATA / "vw_pq.dbc", strict=True)
+
+
+def test_loading_a_directory_is_an_error() -> None:
+    with pytest.raises(ValueError, match="is a directory, expected a DBC file"):
+        tcan.Dbc.load(DATA)
+
+
+def test_cp1252_text_is_read_as_cantools_reads_it() -> None:
+    # cantools_choices.dbc is Windows-1252 (not valid UTF-8): the same text as cantools gives.
+    raw = (DATA / "cantools_choices.dbc").read_bytes()
+    ours = tcan.Dbc.parse(raw, "choices.dbc")
+    theirs = cantools.database.load_string(raw.decode("cp1252"), "dbc")
+    texts = {str(v) for m in theirs.messages for s in m.signals for v in (s.choices or {}).values()}
+    assert texts == {t for m in ours.messages for s in m["signals"] for t in s["choices"].values()}
+    assert any(ord(c) > 127 for t in texts for c in t)
