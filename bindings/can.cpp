@@ -11,6 +11,7 @@
 
 #include "bind.hpp"
 #include "tyrefric/can/candump_log.hpp"
+#include "tyrefric/can/checksum.hpp"
 #include "tyrefric/can/dbc.hpp"
 #include "tyrefric/can/decoder.hpp"
 
@@ -33,6 +34,8 @@ py::list message_info(const can::Database& db) {
     d["length"] = m.length;
     d["transmitter"] = m.transmitter;
     d["multiplexer"] = m.multiplexer;
+    d["fd"] = m.fd;
+    d["line"] = m.line;
     py::list signals;
     for (const auto& s : m.signals) {
       py::dict sd;
@@ -50,7 +53,11 @@ py::list message_info(const can::Database& db) {
       sd["maximum"] = s.maximum;
       sd["unit"] = s.unit;
       sd["is_multiplexer"] = s.is_multiplexer;
-      sd["multiplexer_value"] = s.multiplexer_value;
+      sd["multiplexer"] = s.multiplexer;
+      py::list ids;
+      for (const auto& r : s.multiplexer_ids) ids.append(py::make_tuple(r.first, r.last));
+      sd["multiplexer_ids"] = ids;
+      sd["overruns_message"] = s.overruns_message;
       py::dict choices;
       for (const auto& v : s.value_descriptions) choices[py::int_(v.value)] = v.text;
       sd["choices"] = choices;
@@ -106,7 +113,8 @@ py::dict decode_arrays(const can::Decoder& decoder, Array<std::uint32_t> ids, Ar
       st(i) = static_cast<std::uint8_t>(r.status);
       const std::size_t count = decoder.signal_count(r.message);
       const bool decoded = r.status == can::DecodeStatus::ok || r.status == can::DecodeStatus::longer_than_defined ||
-                           r.status == can::DecodeStatus::unknown_multiplexer;
+                           r.status == can::DecodeStatus::unknown_multiplexer ||
+                           r.status == can::DecodeStatus::signal_beyond_frame;
       for (py::ssize_t j = 0; j < k; ++j) {
         v(i, j) = decoded && static_cast<std::size_t>(j) < count && present[static_cast<std::size_t>(j)] ? vals[static_cast<std::size_t>(j)] : nan;
       }
@@ -239,6 +247,34 @@ void write_candump(const std::string& path, Array<std::int64_t> t_ns, Array<std:
   writer.close();
 }
 
+// The checksum byte a sender puts into `checksum_byte` (the one C++ implementation, so that a
+// Python bus writer and the supervisor agree).
+int expected_checksum(const std::string& kind, const py::bytes& payload, std::size_t checksum_byte, unsigned counter,
+                      unsigned data_id, const std::string& data_id_mode, const std::vector<unsigned>& data_id_list) {
+  can::ChecksumSpec spec;
+  const std::string data = payload;
+  bool known = false;
+  for (auto k : {can::ChecksumKind::xor8, can::ChecksumKind::crc8_sae_j1850, can::ChecksumKind::autosar_e2e_p1,
+                 can::ChecksumKind::autosar_e2e_p2}) {
+    if (kind == can::to_string(k)) spec.kind = k, known = true;
+  }
+  if (!known) throw std::invalid_argument("checksum kind: expected xor8, crc8_sae_j1850, autosar_e2e_p1 or autosar_e2e_p2, got '" + kind + "'");
+  if (checksum_byte >= data.size()) throw std::invalid_argument("checksum_byte " + std::to_string(checksum_byte) + " is outside the payload");
+  if (data_id > 0xFFFF) throw std::invalid_argument("data_id: expected 0..65535");
+  spec.data_id = static_cast<std::uint16_t>(data_id);
+  if (data_id_mode == "both") spec.data_id_mode = can::E2eDataIdMode::both;
+  else if (data_id_mode == "alternating") spec.data_id_mode = can::E2eDataIdMode::alternating;
+  else if (data_id_mode == "low") spec.data_id_mode = can::E2eDataIdMode::low;
+  else if (data_id_mode == "nibble") spec.data_id_mode = can::E2eDataIdMode::nibble;
+  else throw std::invalid_argument("data_id_mode: expected both, alternating, low or nibble, got '" + data_id_mode + "'");
+  if (spec.kind == can::ChecksumKind::autosar_e2e_p2 && data_id_list.size() != 16) {
+    throw std::invalid_argument("data_id_list: expected 16 Data IDs for autosar_e2e_p2, got " + std::to_string(data_id_list.size()));
+  }
+  for (std::size_t k = 0; k < data_id_list.size() && k < 16; ++k) spec.data_id_list[k] = static_cast<std::uint8_t>(data_id_list[k]);
+  return can::expected_checksum(spec, reinterpret_cast<const std::uint8_t*>(data.data()), data.size(), checksum_byte,
+                                static_cast<std::uint8_t>(counter));
+}
+
 }  // namespace
 
 void bind_can(py::module_& m) {
@@ -249,18 +285,35 @@ void bind_can(py::module_& m) {
       .value("too_short", can::DecodeStatus::too_short)
       .value("not_data_frame", can::DecodeStatus::not_data_frame)
       .value("longer_than_defined", can::DecodeStatus::longer_than_defined)
-      .value("unknown_multiplexer", can::DecodeStatus::unknown_multiplexer);
+      .value("unknown_multiplexer", can::DecodeStatus::unknown_multiplexer)
+      .value("signal_beyond_frame", can::DecodeStatus::signal_beyond_frame);
   py::class_<can::Database>(m, "Database")
-      .def_static("load", &can::load_dbc, py::arg("path"))
-      .def_static("parse", [](const std::string& text, const std::string& name) { return can::parse_dbc(text, name); },
-                  py::arg("text"), py::arg("source_name") = "<dbc>")
+      .def_static("load", [](const std::string& path, bool strict) { return can::load_dbc(path, {strict}); },
+                  py::arg("path"), py::arg("strict") = true)
+      .def_static("parse",
+                  [](const py::object& text, const std::string& name, bool strict) {
+                    // str is UTF-8 already; bytes go through the same UTF-8 / cp1252 rule as files.
+                    const std::string raw = py::isinstance<py::bytes>(text) ? text.cast<std::string>()
+                                                                            : py::str(text).cast<std::string>();
+                    return can::parse_dbc(raw, name, {strict});
+                  },
+                  py::arg("text"), py::arg("source_name") = "<dbc>", py::arg("strict") = true)
       .def_readonly("source", &can::Database::source)
+      .def_property_readonly("report",
+                             [](const can::Database& db) {
+                               py::list out;
+                               for (const auto& n : db.report) out.append(py::make_tuple(n.line, can::to_string(n.kind), n.text));
+                               return out;
+                             })
       .def("messages", &message_info);
   py::class_<can::Decoder>(m, "Decoder")
       .def(py::init<const can::Database&>(), py::arg("database"))
       .def("find", &can::Decoder::find, py::arg("id"), py::arg("extended") = false)
       .def_property_readonly("max_signal_count", &can::Decoder::max_signal_count)
       .def("decode_arrays", &decode_arrays, py::arg("ids"), py::arg("extended"), py::arg("data"), py::arg("lengths"));
+  m.def("expected_checksum", &expected_checksum, py::arg("kind"), py::arg("payload"), py::arg("checksum_byte"),
+        py::arg("counter") = 0, py::arg("data_id") = 0, py::arg("data_id_mode") = "both",
+        py::arg("data_id_list") = std::vector<unsigned>{});
   m.def("read_candump_frames", &read_candump_frames, py::arg("path"), py::arg("strict") = false);
   m.def("read_candump_decoded", &read_candump_decoded, py::arg("path"), py::arg("decoder"), py::arg("strict") = false);
   m.def("write_candump", &write_candump, py::arg("path"), py::arg("t_ns"), py::arg("bus"), py::arg("ids"),
