@@ -24,12 +24,8 @@ T0 = 1_700_000_000
 
 
 def crc8_sae_j1850(data: bytes) -> int:
-    crc = 0xFF
-    for byte in data:
-        crc ^= byte
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-    return crc ^ 0xFF
+    """The supervisor's CRC-8/SAE-J1850 (the one implementation, bound from C++)."""
+    return tyrefric._core.can.compute_checksum("crc8_sae_j1850", bytes(data), len(data))
 
 
 def xor7(d: bytearray) -> bytearray:

@@ -122,7 +122,6 @@ def numpy_corner(points, side, arm_angle, steer, tie_rod_force, fy, fz):
 
 def numpy_inversion(fy, mz, fz, a, tuning):
     sd = tuning["input_std"]
-    n = fy.size
     mu_used = np.abs(fy) / fz
     with np.errstate(divide="ignore", invalid="ignore"):
         trail = -mz / fy

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "tyrefric/can/candump_log.hpp"
 #include "tyrefric/can/dbc.hpp"
 #include "tyrefric/can/decoder.hpp"
+#include "tyrefric/can/signal_supervisor.hpp"
 
 namespace py = pybind11;
 
@@ -261,6 +263,20 @@ void bind_can(py::module_& m) {
       .def("find", &can::Decoder::find, py::arg("id"), py::arg("extended") = false)
       .def_property_readonly("max_signal_count", &can::Decoder::max_signal_count)
       .def("decode_arrays", &decode_arrays, py::arg("ids"), py::arg("extended"), py::arg("data"), py::arg("lengths"));
+  m.def(
+      "compute_checksum",
+      [](const std::string& kind, const py::bytes& payload, std::size_t skip_byte) {
+        const std::string data = payload;
+        for (auto k : {can::ChecksumKind::none, can::ChecksumKind::xor8, can::ChecksumKind::crc8_sae_j1850}) {
+          if (kind == can::to_string(k)) {
+            return static_cast<int>(can::compute_checksum(k, reinterpret_cast<const std::uint8_t*>(data.data()),
+                                                          data.size(), skip_byte));
+          }
+        }
+        throw std::invalid_argument("checksum_kind: expected none, xor8 or crc8_sae_j1850, got '" + kind + "'");
+      },
+      py::arg("kind"), py::arg("payload"), py::arg("skip_byte"),
+      "The supervisor's checksum of payload without byte skip_byte (the checksum's own byte).");
   m.def("read_candump_frames", &read_candump_frames, py::arg("path"), py::arg("strict") = false);
   m.def("read_candump_decoded", &read_candump_decoded, py::arg("path"), py::arg("decoder"), py::arg("strict") = false);
   m.def("write_candump", &write_candump, py::arg("path"), py::arg("t_ns"), py::arg("bus"), py::arg("ids"),

@@ -8,11 +8,14 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "bind.hpp"
+#include "tyrefric/estimator/columns.hpp"
 #include "tyrefric/estimator/config.hpp"
 #include "tyrefric/estimator/flags.hpp"
 #include "tyrefric/estimator/friction_estimator.hpp"
@@ -26,93 +29,54 @@ namespace tyrefric::bindings {
 namespace {
 using namespace tyrefric::estimator;
 
-constexpr const char* kRequiredInputs[] = {"t", "steering_wheel_angle", "ay", "yaw_rate", "vx_sensor", "vy_sensor",
-                                           "tie_rod_force_fl", "tie_rod_force_fr", "arm_angle_fl", "arm_angle_fr"};
-constexpr const char* kOptionalInputs[] = {"wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr",
-                                            "drive_torque"};
-constexpr std::size_t kOptionalCount = sizeof(kOptionalInputs) / sizeof(kOptionalInputs[0]);
-constexpr std::size_t kInputCount = 10 + kOptionalCount;
-
-// Every output column: name and how to read it from a FrictionState. One table for step and run.
-struct Column {
-  std::string name;
-  double (*get)(const FrictionState&);
-};
-
-#define TYREFRIC_WHEEL_COLUMN(field)                                                     \
-  Column{#field "_fl", [](const FrictionState& s) { return static_cast<double>(s.fl.field); }}, \
-      Column{#field "_fr", [](const FrictionState& s) { return static_cast<double>(s.fr.field); }}
-#define TYREFRIC_VEHICLE_COLUMN(field) \
-  Column{#field, [](const FrictionState& s) { return static_cast<double>(s.vehicle.field); }}
-
-const std::vector<Column>& float_columns() {
-  static const std::vector<Column> columns = {
-      Column{"t", [](const FrictionState& s) { return s.t; }},
-      TYREFRIC_WHEEL_COLUMN(mu_potential), TYREFRIC_WHEEL_COLUMN(mu_potential_std),
-      TYREFRIC_WHEEL_COLUMN(mu_potential_mz), TYREFRIC_WHEEL_COLUMN(mu_potential_fy),
-      TYREFRIC_WHEEL_COLUMN(mu_potential_sample_std), TYREFRIC_WHEEL_COLUMN(time_since_update),
-      TYREFRIC_WHEEL_COLUMN(mu_used), TYREFRIC_WHEEL_COLUMN(mu_available),
-      Column{"adhesion_fraction_fl", [](const FrictionState& s) { return s.fl.adhesion_fraction; }},
-      Column{"adhesion_fraction_fr", [](const FrictionState& s) { return s.fr.adhesion_fraction; }},
-      TYREFRIC_WHEEL_COLUMN(transition_point), TYREFRIC_WHEEL_COLUMN(trail),
-      TYREFRIC_WHEEL_COLUMN(half_contact_length), TYREFRIC_WHEEL_COLUMN(fz), TYREFRIC_WHEEL_COLUMN(fy),
-      TYREFRIC_WHEEL_COLUMN(mz_total), TYREFRIC_WHEEL_COLUMN(mz_caster), TYREFRIC_WHEEL_COLUMN(mz_vertical),
-      TYREFRIC_WHEEL_COLUMN(mz_pneumatic), TYREFRIC_WHEEL_COLUMN(mz_tyre), TYREFRIC_WHEEL_COLUMN(caster),
-      TYREFRIC_WHEEL_COLUMN(kingpin), TYREFRIC_WHEEL_COLUMN(tie_rod_lever_arm),
-      TYREFRIC_WHEEL_COLUMN(zero_slip_trail_learned),
-      TYREFRIC_VEHICLE_COLUMN(steering_angle), TYREFRIC_VEHICLE_COLUMN(vx), TYREFRIC_VEHICLE_COLUMN(vy),
-      TYREFRIC_VEHICLE_COLUMN(sideslip_angle), TYREFRIC_VEHICLE_COLUMN(slip_angle_front),
-      TYREFRIC_VEHICLE_COLUMN(slip_angle_rear), TYREFRIC_VEHICLE_COLUMN(fy_front), TYREFRIC_VEHICLE_COLUMN(fy_rear),
-      TYREFRIC_VEHICLE_COLUMN(yaw_acceleration),
-  };
-  return columns;
-}
-#undef TYREFRIC_WHEEL_COLUMN
-#undef TYREFRIC_VEHICLE_COLUMN
-
-std::vector<std::string> output_columns() {
-  std::vector<std::string> names;
-  for (const auto& c : float_columns()) names.push_back(c.name);
-  names.insert(names.end(), {"flags_fl", "flags_fr", "vehicle_flags"});
-  return names;
-}
-
-double* input_slot(SensorSample& s, std::size_t i) {
-  double* slots[] = {&s.t, &s.steering_wheel_angle, &s.ay, &s.yaw_rate, &s.vx_sensor, &s.vy_sensor,
-                     &s.tie_rod_force_fl, &s.tie_rod_force_fr, &s.arm_angle_fl, &s.arm_angle_fr,
-                     &s.wheel_speed_fl, &s.wheel_speed_fr, &s.wheel_speed_rl, &s.wheel_speed_rr, &s.drive_torque};
-  return slots[i];
-}
-
+// The inputs and outputs come from estimator/columns.hpp (generated from schema.hpp).
 std::string known_keys_message() {
   std::string out;
-  for (const char* k : kRequiredInputs) out += std::string(out.empty() ? "" : ", ") + k;
-  for (const char* k : kOptionalInputs) out += std::string(", ") + k + " (optional)";
+  for (const auto& in : kInputSignals) {
+    out += std::string(out.empty() ? "" : ", ") + in.name + (in.presence == Presence::optional ? " (optional)" : "");
+  }
   return out + ", stale_signals (optional), age_s (optional)";
+}
+
+// A Python value as a double, or a TypeError naming the input and what it got.
+double number(const py::handle& value, const char* key) {
+  if (!value.is_none() && !PyUnicode_Check(value.ptr()) && !PyBytes_Check(value.ptr())) {
+    const double v = PyFloat_AsDouble(value.ptr());
+    if (!(v == -1.0 && PyErr_Occurred())) return v;
+    PyErr_Clear();
+  }
+  throw py::type_error(std::string("input '") + key + "': expected a number, got " +
+                       py::str(py::type::of(value).attr("__name__")).cast<std::string>() + " " +
+                       py::repr(value).cast<std::string>());
 }
 
 SensorSample sample_from_dict(const py::dict& d) {
   SensorSample s;
   std::size_t used = 0;
-  for (std::size_t i = 0; i < 10; ++i) {
-    if (!d.contains(kRequiredInputs[i])) {
-      throw py::key_error(std::string("missing input '") + kRequiredInputs[i] + "'; expected " + known_keys_message());
+  for (const auto& in : kInputSignals) {
+    if (!d.contains(in.name)) {
+      if (in.presence == Presence::optional) continue;
+      throw py::key_error(std::string("missing input '") + in.name + "'; expected " + known_keys_message());
     }
-    *input_slot(s, i) = py::cast<double>(d[kRequiredInputs[i]]);
+    s.*in.member = number(d[in.name], in.name);
     ++used;
   }
-  for (std::size_t i = 0; i < kOptionalCount; ++i) {
-    if (d.contains(kOptionalInputs[i])) {
-      *input_slot(s, 10 + i) = py::cast<double>(d[kOptionalInputs[i]]);
-      ++used;
-    }
-  }
   if (d.contains("stale_signals")) {
-    s.stale_signals = py::cast<std::uint32_t>(d["stale_signals"]);
+    const py::object v = d["stale_signals"];
+    try {
+      s.stale_signals = py::cast<std::uint32_t>(v);
+    } catch (const py::cast_error&) {
+      throw py::type_error("input 'stale_signals': expected an integer bit mask, got " + py::repr(v).cast<std::string>());
+    }
     ++used;
   }
   if (d.contains("age_s")) {
-    const auto ages = py::cast<std::vector<double>>(d["age_s"]);
+    std::vector<double> ages;
+    try {
+      ages = py::cast<std::vector<double>>(d["age_s"]);
+    } catch (const py::cast_error&) {
+      throw py::type_error("input 'age_s': expected a sequence of " + std::to_string(kSignalCount) + " numbers");
+    }
     if (ages.size() != kSignalCount) {
       throw std::invalid_argument("age_s: expected " + std::to_string(kSignalCount) + " ages, got " +
                                   std::to_string(ages.size()));
@@ -122,10 +86,9 @@ SensorSample sample_from_dict(const py::dict& d) {
   }
   if (used != d.size()) {
     for (auto item : d) {
-      const std::string key = py::cast<std::string>(item.first);
+      const std::string key = py::str(item.first).cast<std::string>();
       bool known = key == "stale_signals" || key == "age_s";
-      for (const char* k : kRequiredInputs) known = known || key == k;
-      for (const char* k : kOptionalInputs) known = known || key == k;
+      for (const auto& in : kInputSignals) known = known || key == in.name;
       if (!known) throw py::key_error("unknown input '" + key + "'; expected " + known_keys_message());
     }
   }
@@ -134,84 +97,94 @@ SensorSample sample_from_dict(const py::dict& d) {
 
 py::dict state_to_dict(const FrictionState& st) {
   py::dict out;
-  for (const auto& c : float_columns()) out[py::str(c.name)] = c.get(st);
-  out["flags_fl"] = st.fl.flags;
-  out["flags_fr"] = st.fr.flags;
-  out["vehicle_flags"] = st.vehicle.flags;
+  for (const auto& c : kOutputColumns) {
+    if (c.kind == ColumnKind::flags) {
+      out[c.name] = c.flags(st);
+    } else {
+      out[c.name] = c.value(st);
+    }
+  }
   return out;
 }
 
 using FlagVector = Eigen::Matrix<std::uint32_t, Eigen::Dynamic, 1>;
 
-py::dict run_columns(FrictionEstimator& est, const py::dict& columns) {
+// One column of run()'s input as float64, or a TypeError naming it.
+VectorXd input_column(const py::dict& columns, const char* key) {
+  try {
+    return py::cast<VectorXd>(columns[key]);
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string("input column '") + key + "': expected a 1-D array of numbers");
+  }
+}
+
+py::dict run_columns(FrictionEstimator& est, std::mutex& busy, const py::dict& columns) {
   Index n = -1;
   // Columns are copied once into Eigen vectors (float64); the loop then reads raw pointers.
   std::vector<VectorXd> owned;
-  owned.reserve(kInputCount);
-  std::vector<const double*> data(kInputCount, nullptr);
-  for (std::size_t i = 0; i < 10; ++i) {
-    if (!columns.contains(kRequiredInputs[i])) {
-      throw py::key_error(std::string("missing input column '") + kRequiredInputs[i] + "'");
+  owned.reserve(kSignalCount);
+  std::array<const double*, kSignalCount> data{};
+  for (std::size_t i = 0; i < kSignalCount; ++i) {
+    const InputDescriptor& in = kInputSignals[i];
+    if (!columns.contains(in.name)) {
+      if (in.presence == Presence::required) throw py::key_error(std::string("missing input column '") + in.name + "'");
+      continue;
     }
-    owned.push_back(py::cast<VectorXd>(columns[kRequiredInputs[i]]));
+    owned.push_back(input_column(columns, in.name));
     if (n < 0) n = owned.back().size();
     if (owned.back().size() != n) {
-      throw std::invalid_argument(std::string("column '") + kRequiredInputs[i] + "' has " +
-                                  std::to_string(owned.back().size()) + " rows, expected " + std::to_string(n));
+      throw std::invalid_argument(std::string("column '") + in.name + "' has " + std::to_string(owned.back().size()) +
+                                  " rows, expected " + std::to_string(n));
     }
+    data[i] = owned.back().data();
   }
-  for (std::size_t i = 0; i < kOptionalCount; ++i) {
-    if (columns.contains(kOptionalInputs[i])) {
-      owned.push_back(py::cast<VectorXd>(columns[kOptionalInputs[i]]));
-      if (owned.back().size() != n) {
-        throw std::invalid_argument(std::string("column '") + kOptionalInputs[i] + "' has " +
-                                    std::to_string(owned.back().size()) + " rows, expected " + std::to_string(n));
-      }
-      data[10 + i] = owned.back().data();
-    }
-  }
-  for (std::size_t i = 0; i < 10; ++i) data[i] = owned[i].data();
   FlagVector stale;
   const bool has_stale = columns.contains("stale_signals");
   if (has_stale) {
-    stale = py::cast<FlagVector>(columns["stale_signals"]);
+    try {
+      stale = py::cast<FlagVector>(columns["stale_signals"]);
+    } catch (const py::cast_error&) {
+      throw py::type_error("input column 'stale_signals': expected a 1-D array of unsigned integers");
+    }
     if (stale.size() != n) throw std::invalid_argument("column 'stale_signals' has the wrong number of rows");
   }
   // One NumPy array per output column, written in place: sequential streams, no copies.
-  const auto& cols = float_columns();
-  std::vector<py::array_t<double>> arrays;
-  std::vector<double*> out_data;
-  arrays.reserve(cols.size());
-  for (std::size_t c = 0; c < cols.size(); ++c) {
-    arrays.emplace_back(n);
-    out_data.push_back(arrays.back().mutable_data());
+  std::array<py::array, kOutputColumnCount> arrays;
+  std::array<double*, kOutputColumnCount> reals{};
+  std::array<std::uint32_t*, kOutputColumnCount> words{};
+  for (std::size_t c = 0; c < kOutputColumnCount; ++c) {
+    if (kOutputColumns[c].kind == ColumnKind::flags) {
+      py::array_t<std::uint32_t> a(n);
+      words[c] = a.mutable_data();
+      arrays[c] = a;
+    } else {
+      py::array_t<double> a(n);
+      reals[c] = a.mutable_data();
+      arrays[c] = a;
+    }
   }
-  py::array_t<std::uint32_t> flags_fl_a(n), flags_fr_a(n), vehicle_flags_a(n);
-  std::uint32_t* flags_fl = flags_fl_a.mutable_data();
-  std::uint32_t* flags_fr = flags_fr_a.mutable_data();
-  std::uint32_t* vehicle_flags = vehicle_flags_a.mutable_data();
   {
     py::gil_scoped_release release;
+    // One run at a time per estimator: its state is sequential (a second thread waits).
+    std::lock_guard<std::mutex> lock(busy);
     SensorSample s;
-    std::array<double*, kInputCount> dest{};
-    for (std::size_t i = 0; i < kInputCount; ++i) dest[i] = input_slot(s, i);
     for (Index k = 0; k < n; ++k) {
-      for (std::size_t i = 0; i < kInputCount; ++i) {
-        if (data[i]) *dest[i] = data[i][k];
+      for (std::size_t i = 0; i < kSignalCount; ++i) {
+        if (data[i]) s.*kInputSignals[i].member = data[i][k];
       }
       s.stale_signals = has_stale ? stale[k] : 0u;
       const FrictionState st = est.step(s);
-      for (std::size_t c = 0; c < cols.size(); ++c) out_data[c][k] = cols[c].get(st);
-      flags_fl[k] = st.fl.flags;
-      flags_fr[k] = st.fr.flags;
-      vehicle_flags[k] = st.vehicle.flags;
+      for (std::size_t c = 0; c < kOutputColumnCount; ++c) {
+        if (reals[c]) {
+          reals[c][k] = kOutputColumns[c].value(st);
+        } else {
+          words[c][k] = kOutputColumns[c].flags(st);
+        }
+      }
     }
   }
   py::dict out;
-  for (std::size_t c = 0; c < cols.size(); ++c) out[py::str(cols[c].name)] = arrays[c];
-  out["flags_fl"] = flags_fl_a;
-  out["flags_fr"] = flags_fr_a;
-  out["vehicle_flags"] = vehicle_flags_a;
+  for (std::size_t c = 0; c < kOutputColumnCount; ++c) out[kOutputColumns[c].name] = arrays[c];
   return out;
 }
 
@@ -371,25 +344,93 @@ void bind_estimator(py::module_& m) {
 
   py::class_<EstimatorConfig>(m, "EstimatorConfig", "A validated estimator configuration (SI inside).")
       .def_readonly("source", &EstimatorConfig::source)
-      .def_property_readonly("has_can", [](const EstimatorConfig& c) { return c.can.has_value(); },
+      .def_property_readonly("has_can", [](const EstimatorConfig&) { return false; },
                              "True if the file has a [can] section (needed by tyrefric.replay).")
       .def("to_dict", &config_dict, "The configuration as nested dicts of SI values.")
-      .def("__repr__", &config_repr);
+      .def("__repr__", &config_repr)
+      .def("__copy__", [](const EstimatorConfig& c) { return EstimatorConfig(c); })
+      .def("__deepcopy__", [](const EstimatorConfig& c, const py::dict&) { return EstimatorConfig(c); }, py::arg("memo"))
+      // Pickled as the TOML text it was validated from, validated again on unpickling.
+      .def(py::pickle([](const EstimatorConfig& c) { return py::make_tuple(c.document, c.source); },
+                      [](const py::tuple& t) {
+                        if (t.size() != 2) throw std::invalid_argument("EstimatorConfig: bad pickle state");
+                        return load_config_string(t[0].cast<std::string>(), t[1].cast<std::string>());
+                      }));
 
-  m.def("load_config", &load_config, py::arg("path"), py::arg("dbc_directory") = "",
-        "Read and validate a configuration file ([can] DBC names resolve in dbc_directory).");
+  m.def("load_config", &load_config, py::arg("path"),
+        "Read and validate a configuration file (the estimator's sections; [can] is the pipeline's).");
   m.def("load_config_string", &load_config_string, py::arg("text"), py::arg("source_name") = "<string>",
-        py::arg("dbc_directory") = "", "Validate a configuration given as TOML text.");
+        "Validate a configuration given as TOML text (the estimator's sections).");
   m.def("installed_default_config_path", &installed_default_config_path);
 
-  py::class_<FrictionEstimator>(m, "FrictionEstimator")
+  // One estimator and the lock that keeps its state sequential: run() and step() from two
+  // threads take turns (the GIL is released while the C++ loop runs).
+  struct BoundEstimator {
+    explicit BoundEstimator(const EstimatorConfig& c) : core(c) {}
+    BoundEstimator(const BoundEstimator& other) : core(other.core) {}
+    FrictionEstimator core;
+    std::mutex busy;
+  };
+  py::class_<BoundEstimator>(m, "FrictionEstimator")
       .def(py::init<const EstimatorConfig&>(), py::arg("config"))
-      .def("step", [](FrictionEstimator& e, const py::dict& d) { return state_to_dict(e.step(sample_from_dict(d))); },
+      .def("step",
+           [](BoundEstimator& e, const py::dict& d) {
+             const SensorSample s = sample_from_dict(d);
+             FrictionState st;
+             {
+               py::gil_scoped_release release;
+               std::lock_guard<std::mutex> lock(e.busy);
+               st = e.core.step(s);
+             }
+             return state_to_dict(st);
+           },
            py::arg("sample"))
-      .def("run", &run_columns, py::arg("columns"),
-           "Step through equal-length columns (dict of 1-D arrays); returns a dict of output arrays.")
-      .def("reset", &FrictionEstimator::reset)
-      .def_property_readonly("config", &FrictionEstimator::config);
+      .def("run", [](BoundEstimator& e, const py::dict& columns) { return run_columns(e.core, e.busy, columns); },
+           py::arg("columns"),
+           "Step through equal-length columns (dict of 1-D arrays); returns a dict of output arrays. "
+           "Calls from several threads on one estimator run one after the other.")
+      .def("reset",
+           [](BoundEstimator& e) {
+             py::gil_scoped_release release;
+             std::lock_guard<std::mutex> lock(e.busy);
+             e.core.reset();
+           })
+      .def("copy",
+           [](BoundEstimator& e) {
+             py::gil_scoped_release release;
+             std::lock_guard<std::mutex> lock(e.busy);
+             return std::make_unique<BoundEstimator>(e);
+           },
+           "An independent estimator with a copy of this one's state.")
+      .def_property_readonly("config", [](const BoundEstimator& e) { return e.core.config(); })
+      .def_property_readonly("fault_flags", [](const BoundEstimator& e) { return e.core.fault_flags(); },
+                             "The flags that make the estimate unknown with this configuration.");
+
+  // The data contract (estimator/schema.hpp) for Python's constants.
+  py::list inputs;
+  for (const auto& in : kInputSignals) {
+    py::dict d;
+    d["name"] = in.name, d["required"] = in.presence == Presence::required, d["unit"] = in.unit;
+    d["description"] = in.description;
+    inputs.append(d);
+  }
+  m.attr("INPUTS") = inputs;
+  py::list outputs;
+  for (const auto& c : kOutputColumns) {
+    py::dict d;
+    d["name"] = c.name, d["flags"] = c.kind == ColumnKind::flags, d["unit"] = c.unit, d["description"] = c.description;
+    d["can_signal"] = c.can_signal ? py::object(py::str(c.can_signal)) : py::object(py::none());
+    outputs.append(d);
+  }
+  m.attr("OUTPUTS") = outputs;
+  py::list flag_table;
+  for (const auto& f : kFlagTable) {
+    py::dict d;
+    d["name"] = f.name, d["bit"] = bit(f.flag), d["description"] = f.description;
+    d["role"] = f.role == FlagRole::fault ? "fault" : f.role == FlagRole::regime ? "regime" : "info";
+    flag_table.append(d);
+  }
+  m.attr("FLAG_TABLE") = flag_table;
 
   py::dict flags;
   for (Flag f : kAllFlags) flags[to_string(f)] = bit(f);
@@ -399,7 +440,9 @@ void bind_estimator(py::module_& m) {
   py::list signals;
   for (std::size_t i = 0; i < kSignalCount; ++i) signals.append(to_string(static_cast<Signal>(i)));
   m.attr("SIGNALS") = signals;
-  m.attr("OUTPUT_COLUMNS") = output_columns();
+  std::vector<std::string> columns;
+  for (const auto& c : kOutputColumns) columns.emplace_back(c.name);
+  m.attr("OUTPUT_COLUMNS") = columns;
   m.def("flag_names", &flag_names, py::arg("mask"));
 }
 

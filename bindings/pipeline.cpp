@@ -13,28 +13,35 @@
 #include "bind.hpp"
 #include "tyrefric/pipeline/can_estimator.hpp"
 #include "tyrefric/pipeline/candump_replay.hpp"
+#include "tyrefric/pipeline/config.hpp"
 #include "tyrefric/pipeline/estimate_output.hpp"
+#include "tyrefric/pipeline/replay_loop.hpp"
+#include "tyrefric/estimator/columns.hpp"
 
 namespace py = pybind11;
 
 namespace tyrefric::bindings {
 namespace {
 
-using pipeline::kFlagColumnCount;
-using pipeline::kFloatColumnCount;
+using estimator::ColumnKind;
+using estimator::kOutputColumnCount;
+using estimator::kOutputColumns;
+using pipeline::PipelineConfig;
 
 // Output columns collected while the pipeline runs (growth is fine here: this is the
 // offline path; the pipeline's own loop stays allocation-free).
 struct Collector {
-  std::vector<double> floats[kFloatColumnCount];
-  std::vector<std::uint32_t> flags[kFlagColumnCount];
+  std::vector<double> reals[kOutputColumnCount];
+  std::vector<std::uint32_t> words[kOutputColumnCount];
   std::vector<std::uint32_t> stale;
   void operator()(const pipeline::Estimate& e) {
-    double f[kFloatColumnCount];
-    std::uint32_t g[kFlagColumnCount];
-    pipeline::estimate_values(e.state, f, g);
-    for (std::size_t i = 0; i < kFloatColumnCount; ++i) floats[i].push_back(f[i]);
-    for (std::size_t i = 0; i < kFlagColumnCount; ++i) flags[i].push_back(g[i]);
+    for (std::size_t c = 0; c < kOutputColumnCount; ++c) {
+      if (kOutputColumns[c].kind == ColumnKind::flags) {
+        words[c].push_back(kOutputColumns[c].flags(e.state));
+      } else {
+        reals[c].push_back(kOutputColumns[c].value(e.state));
+      }
+    }
     stale.push_back(e.input.stale_signals);
   }
 };
@@ -46,7 +53,7 @@ py::array_t<T> to_array(const std::vector<T>& v) {
   return a;
 }
 
-py::dict stats_dict(const estimator::EstimatorConfig& cfg, const pipeline::CanEstimatorPipeline& p) {
+py::dict stats_dict(const PipelineConfig& cfg, const pipeline::CanEstimatorPipeline& p) {
   py::dict d;
   const auto& c = p.counters();
   const auto& s = p.supervisor().counters();
@@ -75,18 +82,21 @@ py::dict stats_dict(const estimator::EstimatorConfig& cfg, const pipeline::CanEs
   return d;
 }
 
-py::dict result(const estimator::EstimatorConfig& cfg, const pipeline::CanEstimatorPipeline& p, const Collector& out) {
+py::dict result(const PipelineConfig& cfg, const pipeline::CanEstimatorPipeline& p, const Collector& out) {
   py::dict d;
-  for (std::size_t i = 0; i < kFloatColumnCount; ++i) d[py::str(pipeline::estimate_column_name(i))] = to_array(out.floats[i]);
-  for (std::size_t i = 0; i < kFlagColumnCount; ++i) {
-    d[py::str(pipeline::estimate_column_name(kFloatColumnCount + i))] = to_array(out.flags[i]);
+  for (std::size_t c = 0; c < kOutputColumnCount; ++c) {
+    if (kOutputColumns[c].kind == ColumnKind::flags) {
+      d[kOutputColumns[c].name] = to_array(out.words[c]);
+    } else {
+      d[kOutputColumns[c].name] = to_array(out.reals[c]);
+    }
   }
   d["stale_signals"] = to_array(out.stale);
   d["stats"] = stats_dict(cfg, p);
   return d;
 }
 
-py::dict replay_logs(const estimator::EstimatorConfig& cfg, const std::vector<std::string>& paths,
+py::dict replay_logs(const PipelineConfig& cfg, const std::vector<std::string>& paths,
                      const std::vector<std::string>& buses) {
   pipeline::CanEstimatorPipeline p(cfg);  // throws without [can]
   if (buses.size() != paths.size()) throw std::invalid_argument("replay: one bus name (or \"\") per log");
@@ -102,24 +112,7 @@ py::dict replay_logs(const estimator::EstimatorConfig& cfg, const std::vector<st
   Collector out;
   {
     py::gil_scoped_release release;
-    can::Frame f;
-    std::size_t bus = 0;
-    std::uint64_t dropped = 0;
-    std::int64_t last = 0;
-    bool any = false;
-    auto sink = [&](const pipeline::Estimate& e) noexcept { out(e); };
-    for (;;) {
-      const auto item = r.next(f, bus, dropped);
-      if (item == pipeline::ReplayItem::end) break;
-      if (item == pipeline::ReplayItem::drops) {
-        p.on_kernel_drops(bus, dropped, last);
-        continue;
-      }
-      if (!any || f.t_ns > last) last = f.t_ns;
-      any = true;
-      p.push(f, sink);
-    }
-    if (any) p.advance_to(last, sink);
+    pipeline::run_replay(r, p, [&](const pipeline::Estimate& e) noexcept { out(e); });
   }
   py::dict d = result(cfg, p, out);
   py::dict stats = d["stats"];
@@ -130,7 +123,7 @@ py::dict replay_logs(const estimator::EstimatorConfig& cfg, const std::vector<st
   return d;
 }
 
-py::dict run_frames(const estimator::EstimatorConfig& cfg, py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> t_ns,
+py::dict run_frames(const PipelineConfig& cfg, py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> t_ns,
                     py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> bus,
                     const std::vector<std::string>& bus_names,
                     py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast> ids,
@@ -183,16 +176,50 @@ py::dict run_frames(const estimator::EstimatorConfig& cfg, py::array_t<std::int6
   return result(cfg, p, out);
 }
 
+// The validated [can.signals] mapping, keyed by input name (the simulator's bus writer reads
+// which message carries which counter and checksum from here: declared once, in the TOML).
+py::dict can_signals(const PipelineConfig& cfg) {
+  py::dict out;
+  if (!cfg.can) return out;
+  for (const auto& m : cfg.can->signals) {
+    py::dict d;
+    d["bus"] = cfg.can->buses[m.bus].name, d["message"] = m.message, d["signal"] = m.signal;
+    d["unit_factor"] = m.unit_factor, d["gain"] = m.gain, d["bias"] = m.bias;
+    d["counter"] = m.counter, d["checksum"] = m.checksum, d["checksum_kind"] = can::to_string(m.checksum_kind);
+    d["valid_signal"] = m.valid_signal;
+    out[py::str(m.name)] = d;
+  }
+  return out;
+}
+
 }  // namespace
 
 void bind_pipeline(py::module_& m) {
+  py::class_<PipelineConfig, estimator::EstimatorConfig>(
+      m, "PipelineConfig", "A validated configuration with its [can] section (what tyrefric.load_config returns).")
+      .def_property_readonly("has_can", [](const PipelineConfig& c) { return c.can.has_value(); },
+                             "True if the file has a [can] section (needed by tyrefric.replay).")
+      .def_readonly("dbc_directory", &PipelineConfig::dbc_directory)
+      .def("can_signals", &can_signals, "The [can.signals] mapping as validated: input -> bus, message, signal, ...")
+      .def("__copy__", [](const PipelineConfig& c) { return PipelineConfig(c); })
+      .def("__deepcopy__", [](const PipelineConfig& c, const py::dict&) { return PipelineConfig(c); }, py::arg("memo"))
+      .def(py::pickle([](const PipelineConfig& c) { return py::make_tuple(c.document, c.source, c.dbc_directory); },
+                      [](const py::tuple& t) {
+                        if (t.size() != 3) throw std::invalid_argument("PipelineConfig: bad pickle state");
+                        return pipeline::load_config_string(t[0].cast<std::string>(), t[1].cast<std::string>(),
+                                                            t[2].cast<std::string>());
+                      }));
+  m.def("load_config", &pipeline::load_config, py::arg("path"), py::arg("dbc_directory") = "",
+        "Read and validate a configuration file, [can] included (DBC names resolve in dbc_directory).");
+  m.def("load_config_string", &pipeline::load_config_string, py::arg("text"), py::arg("source_name") = "<string>",
+        py::arg("dbc_directory") = "", "Validate a configuration given as TOML text, [can] included.");
   m.def("replay_logs", &replay_logs, py::arg("config"), py::arg("paths"), py::arg("buses"),
         "candump logs through the C++ pipeline; buses[i] = configured bus of paths[i] or \"\" (by interface name).");
   m.def("run_frames", &run_frames, py::arg("config"), py::arg("t_ns"), py::arg("bus"), py::arg("bus_names"),
         py::arg("ids"), py::arg("extended"), py::arg("kind"), py::arg("fd"), py::arg("data"), py::arg("lengths"),
         "Frame arrays (e.g. from python-can messages) through the C++ pipeline.");
   std::vector<std::string> names;
-  for (std::size_t i = 0; i < kFloatColumnCount + kFlagColumnCount; ++i) names.emplace_back(pipeline::estimate_column_name(i));
+  for (const auto& c : kOutputColumns) names.emplace_back(c.name);
   m.attr("OUTPUT_COLUMNS") = names;
 }
 

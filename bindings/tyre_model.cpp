@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "batch.hpp"
 #include "bind.hpp"
 #include "tyrefric/tyre/characteristic.hpp"
 #include "tyrefric/tyre/magic_formula.hpp"
@@ -17,41 +18,17 @@
 namespace py = pybind11;
 using Eigen::Index;
 using Eigen::VectorXd;
-using RowsIn = Eigen::Ref<const VectorXd>;
-using RegimeVector = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, 1>;
-using BoolVector = Eigen::Matrix<bool, Eigen::Dynamic, 1>;
 
 namespace tyrefric::bindings {
 namespace {
 
-void same_length(std::initializer_list<std::pair<const char*, Index>> arrays) {
-  const auto& first = *arrays.begin();
-  for (const auto& [name, size] : arrays) {
-    if (size != first.second) {
-      throw std::invalid_argument(std::string("array lengths differ: '") + first.first + "' has " +
-                                  std::to_string(first.second) + " elements, '" + name + "' has " +
-                                  std::to_string(size));
-    }
-  }
-}
-
 py::dict mf_evaluate(const tyre::MagicFormulaTyre& tyre, RowsIn alpha, RowsIn fz, RowsIn scaling) {
-  same_length({{"alpha", alpha.size()}, {"fz", fz.size()}, {"friction_scaling", scaling.size()}});
-  const Index n = alpha.size();
-  VectorXd fy(n), mz(n), trail(n), mzr(n), t_app(n), mu(n);
-  BoolVector valid(n);
-  {
-    py::gil_scoped_release release;
-    for (Index i = 0; i < n; ++i) {
-      const auto r = tyre.evaluate(alpha[i], fz[i], scaling[i]);
-      fy[i] = r.fy, mz[i] = r.mz, trail[i] = r.pneumatic_trail, mzr[i] = r.residual_torque;
-      t_app[i] = r.apparent_trail, mu[i] = r.mu, valid[i] = r.valid;
-    }
-  }
-  py::dict out;
-  out["fy"] = fy, out["mz"] = mz, out["pneumatic_trail"] = trail, out["residual_torque"] = mzr;
-  out["apparent_trail"] = t_app, out["mu"] = mu, out["valid"] = valid;
-  return out;
+  require_same_length({{"alpha", alpha.size()}, {"fz", fz.size()}, {"friction_scaling", scaling.size()}});
+  using R = decltype(tyre.evaluate(0.0, 0.0, 0.0));
+  return batch(
+      alpha.size(), [&](Index i) { return tyre.evaluate(alpha[i], fz[i], scaling[i]); }, field("fy", &R::fy),
+      field("mz", &R::mz), field("pneumatic_trail", &R::pneumatic_trail), field("residual_torque", &R::residual_torque),
+      field("apparent_trail", &R::apparent_trail), field("mu", &R::mu), field("valid", &R::valid));
 }
 
 py::dict coefficients_dict(const tyre::MagicFormulaCoefficients& c) {
@@ -72,36 +49,8 @@ py::dict coefficients_dict(const tyre::MagicFormulaCoefficients& c) {
 py::dict characteristic_invert(const tyre::TyreCharacteristic& ch, RowsIn fy, RowsIn mz, RowsIn fz, RowsIn a,
                                RowsIn fx, RowsIn sigma_fy, RowsIn sigma_mz, RowsIn sigma_fz, RowsIn sigma_a,
                                double adhesion_min, double adhesion_max, double min_lateral_force) {
-  same_length({{"fy", fy.size()}, {"mz", mz.size()}, {"fz", fz.size()}, {"a", a.size()}, {"fx", fx.size()},
-               {"sigma.fy", sigma_fy.size()}, {"sigma.mz", sigma_mz.size()}, {"sigma.fz", sigma_fz.size()},
-               {"sigma.a", sigma_a.size()}});
-  if (!(adhesion_min >= 0.0 && adhesion_min < adhesion_max && adhesion_max <= 1.0)) {
-    throw std::invalid_argument("adhesion limits: expected 0 <= adhesion_min < adhesion_max <= 1, got " +
-                                std::to_string(adhesion_min) + " and " + std::to_string(adhesion_max));
-  }
-  if (!(min_lateral_force >= 0.0)) {
-    throw std::invalid_argument("min_lateral_force: expected >= 0 N, got " + std::to_string(min_lateral_force));
-  }
-  const tyre::InversionLimits limits{adhesion_min, adhesion_max, min_lateral_force};
-  const Index n = fy.size();
-  VectorXd lambda(n), trail(n), xt(n), mu_mz(n), mu_fy(n), mu_used(n), mu_avail(n), mu_std(n);
-  RegimeVector regime(n);
-  {
-    py::gil_scoped_release release;
-    for (Index i = 0; i < n; ++i) {
-      const tyre::InversionSigma sigma{sigma_fy[i], sigma_mz[i], sigma_fz[i], sigma_a[i]};
-      const auto r = ch.invert(fy[i], mz[i], fz[i], a[i], fx[i], sigma, limits);
-      lambda[i] = r.adhesion_fraction, trail[i] = r.trail, xt[i] = r.transition_point;
-      mu_mz[i] = r.mu_potential_mz, mu_fy[i] = r.mu_potential_fy, mu_used[i] = r.mu_used;
-      mu_avail[i] = r.mu_available, mu_std[i] = r.mu_potential_std;
-      regime[i] = static_cast<std::uint8_t>(r.regime);
-    }
-  }
-  py::dict out;
-  out["adhesion_fraction"] = lambda, out["trail"] = trail, out["transition_point"] = xt;
-  out["mu_potential_mz"] = mu_mz, out["mu_potential_fy"] = mu_fy, out["mu_used"] = mu_used;
-  out["mu_available"] = mu_avail, out["mu_potential_std"] = mu_std, out["regime"] = regime;
-  return out;
+  return inversion_batch([&ch](auto&&... args) { return ch.invert(args...); }, fy, mz, fz, a, fx, sigma_fy, sigma_mz,
+                         sigma_fz, sigma_a, adhesion_min, adhesion_max, min_lateral_force);
 }
 
 }  // namespace
@@ -149,7 +98,7 @@ void bind_characteristic(py::module_& m) {
            py::arg("adhesion_min"), py::arg("adhesion_max"), py::arg("min_lateral_force"))
       .def("apparent_trail_batch",
            [](const tyre::TyreCharacteristic& c, RowsIn u, RowsIn fz, RowsIn mu, int fy_sign) {
-             same_length({{"utilisation", u.size()}, {"fz", fz.size()}, {"mu", mu.size()}});
+             require_same_length({{"utilisation", u.size()}, {"fz", fz.size()}, {"mu", mu.size()}});
              VectorXd out(u.size());
              py::gil_scoped_release release;
              for (Index i = 0; i < u.size(); ++i) out[i] = c.apparent_trail(u[i], fz[i], mu[i], fy_sign);

@@ -9,10 +9,10 @@ fixed number formats): running it again reproduces the files byte for byte.
     python3 scripts/make_bench_records.py [OUTPUT_DIR]
 
 Records:
-- tierod_drift_noise.csv: 0.5 Hz, +-5000 N, 10.3 s at 200 Hz (deliberately not a whole
+- tie_rod_drift_noise.csv: 0.5 Hz, +-5000 N, 10.3 s at 200 Hz (deliberately not a whole
   number of cycles), chain in pC with offset, linear charge-amplifier drift and noise on both
   signals.
-- tierod_multifrequency.csv: three 10 s segments at 0.5, 1 and 2 Hz, chain read in volts
+- tie_rod_multifrequency.csv: three 10 s segments at 0.5, 1 and 2 Hz, chain read in volts
   through the amplifier scale (2300 pC/V) and the KL3132's 16-bit +-10 V quantisation.
 - arm_angle_multipoint.csv: u1/u2 at -45 ... 45 deg in 5 deg steps, opposed outputs with a
   small bow (nonlinearity) and noise. arm_angle_two_point.csv: differential at -40/+40 deg.
@@ -42,7 +42,7 @@ def _write_csv(path: pathlib.Path, header: str, columns, formats) -> None:
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
 
-def tierod(out: pathlib.Path) -> dict:
+def tie_rod(out: pathlib.Path) -> dict:
     rng = np.random.default_rng(61)
     truth = {
         "sensitivity_pc_per_n": 3.92,
@@ -61,12 +61,12 @@ def tierod(out: pathlib.Path) -> dict:
     charge = (truth["sensitivity_pc_per_n"] * force_true + truth["offset_pc"] + truth["drift_pc_per_s"] * t
               + rng.normal(0.0, truth["charge_noise_pc"], t.size))
     force = force_true + rng.normal(0.0, truth["force_noise_n"], t.size)
-    _write_csv(out / "tierod_drift_noise.csv", "t_s,reference_force_n,chain_charge_pc", [t, force, charge],
+    _write_csv(out / "tie_rod_drift_noise.csv", "t_s,reference_force_n,chain_charge_pc", [t, force, charge],
                ["{:.3f}", "{:.2f}", "{:.2f}"])
     return truth
 
 
-def tierod_multifrequency(out: pathlib.Path) -> dict:
+def tie_rod_multifrequency(out: pathlib.Path) -> dict:
     rng = np.random.default_rng(62)
     truth = {
         "sensitivity_pc_per_n": 3.92,
@@ -94,7 +94,7 @@ def tierod_multifrequency(out: pathlib.Path) -> dict:
         force = force_true + rng.normal(0.0, truth["force_noise_n"], n)
         for column, values in zip(columns, (t, np.full(n, segment), force, volts)):
             column.extend(values.tolist())
-    _write_csv(out / "tierod_multifrequency.csv", "t_s,segment,reference_force_n,chain_output_v", columns,
+    _write_csv(out / "tie_rod_multifrequency.csv", "t_s,segment,reference_force_n,chain_output_v", columns,
                ["{:.3f}", "{:d}", "{:.2f}", "{:.6f}"])
     return truth
 
@@ -226,8 +226,8 @@ def main(argv) -> int:
     out = pathlib.Path(argv[1]) if len(argv) > 1 else DEFAULT_OUT
     out.mkdir(parents=True, exist_ok=True)
     truths = {
-        "tierod_drift_noise.csv": tierod(out),
-        "tierod_multifrequency.csv": tierod_multifrequency(out),
+        "tie_rod_drift_noise.csv": tie_rod(out),
+        "tie_rod_multifrequency.csv": tie_rod_multifrequency(out),
         "arm_angle": arm_angle(out),
         "wheel_load_hysteresis_saturation.csv": wheel_load(out),
         "contact_length": contact_length(out),

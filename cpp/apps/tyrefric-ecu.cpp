@@ -1,8 +1,8 @@
 // tyrefric-ecu: the friction estimator on CAN, live (SocketCAN) or from candump logs.
 //
-//   tyrefric-ecu --config car.toml --can vehicle=can0,optical=can1,tierod=can2 [--tx can3]
+//   tyrefric-ecu --config car.toml --can vehicle=can0,optical=can1,tie_rod=can2 [--tx can3]
 //   tyrefric-ecu --config car.toml --replay drive.log [--realtime] [--output out.csv]
-//   tyrefric-ecu --config car.toml --replay vehicle=a.log,optical=b.log,tierod=c.log
+//   tyrefric-ecu --config car.toml --replay vehicle=a.log,optical=b.log,tie_rod=c.log
 //
 // Estimates go to stdout (or --output) as CSV with Estimator.run's columns; with --tx IFACE
 // also as CAN frames of the output DBC (and/or --tx-log FILE as a candump log). SIGINT and
@@ -35,6 +35,7 @@
 #include "tyrefric/pipeline/can_estimator.hpp"
 #include "tyrefric/pipeline/candump_replay.hpp"
 #include "tyrefric/pipeline/estimate_output.hpp"
+#include "tyrefric/pipeline/replay_loop.hpp"
 
 using namespace tyrefric;
 
@@ -198,7 +199,7 @@ class CanTransmitter {
   std::uint64_t sent_ = 0, failures_ = 0;
 };
 
-void print_summary(const estimator::EstimatorConfig& cfg, const pipeline::CanEstimatorPipeline& p,
+void print_summary(const pipeline::PipelineConfig& cfg, const pipeline::CanEstimatorPipeline& p,
                    const pipeline::CandumpReplay* replay,
                    const CanTransmitter* tx, std::uint64_t tx_log_frames, bool interrupted) {
   const auto& c = p.counters();
@@ -233,9 +234,9 @@ void print_summary(const estimator::EstimatorConfig& cfg, const pipeline::CanEst
   std::fprintf(e, "\n  estimates: %llu at %.6g Hz, stale samples: %llu, stale periods: %llu",
                static_cast<unsigned long long>(c.estimates), 1e9 / static_cast<double>(p.period_ns()),
                static_cast<unsigned long long>(c.stale_samples), static_cast<unsigned long long>(c.stale_periods));
-  for (std::size_t i = 1; i < can::kInputCount; ++i) {
+  for (std::size_t i = 1; i < estimator::kSignalCount; ++i) {
     if (c.stale_onsets[i]) {
-      std::fprintf(e, ", %s %llu", can::to_string(static_cast<can::Input>(i)),
+      std::fprintf(e, ", %s %llu", estimator::to_string(static_cast<estimator::Signal>(i)),
                    static_cast<unsigned long long>(c.stale_onsets[i]));
     }
   }
@@ -252,7 +253,7 @@ void print_summary(const estimator::EstimatorConfig& cfg, const pipeline::CanEst
 }
 
 int run(const Options& o) {
-  const estimator::EstimatorConfig cfg = estimator::load_config(o.config, o.dbc_dir);
+  const pipeline::PipelineConfig cfg = pipeline::load_config(o.config, o.dbc_dir);
   if (!cfg.can) throw UsageError("--config '" + o.config + "': the file has no [can] section");
   pipeline::CanEstimatorPipeline pipe(cfg);
   const can::CanConfig& cc = *cfg.can;
@@ -276,7 +277,7 @@ int run(const Options& o) {
       dbc_dir = first.substr(0, first.rfind('/'));
     }
     const std::string path = dbc_dir.empty() ? pipeline::installed_output_dbc_path() : dbc_dir + "/estimator_output.dbc";
-    encoder = std::make_unique<pipeline::EstimateFrameEncoder>(can::load_dbc(path));
+    encoder = std::make_unique<pipeline::EstimateFrameEncoder>(can::load_dbc(path), pipe.estimator().fault_flags());
     if (!o.tx.empty()) tx = std::make_unique<CanTransmitter>(o.tx);
     if (!o.tx_log.empty()) tx_log = std::make_unique<can::CandumpWriter>(o.tx_log);
   }
@@ -360,36 +361,26 @@ int run(const Options& o) {
     }
     pipeline::CandumpReplay replay(logs, cc);
     csv.write_header();
-    can::Frame frame;
-    std::size_t drop_bus = 0;
-    std::uint64_t dropped = 0;
-    std::int64_t last_ns = 0;
-    bool any = false;
+    bool first = true;
     std::int64_t first_log_ns = 0, first_clock_ns = 0;
-    while (!g_stop) {
-      const pipeline::ReplayItem item = replay.next(frame, drop_bus, dropped);
-      if (item == pipeline::ReplayItem::end) break;
-      if (item == pipeline::ReplayItem::drops) {
-        pipe.on_kernel_drops(drop_bus, dropped, last_ns);
-        continue;
+    // --realtime: each frame waits for its time since the first frame, on the monotonic clock.
+    auto pace = [&](const can::Frame& frame) noexcept {
+      if (g_stop) return false;
+      if (!o.realtime) return true;
+      if (first) {
+        first = false;
+        first_log_ns = frame.t_ns;
+        first_clock_ns = monotonic_ns();
       }
-      if (o.realtime) {
-        if (!any) {
-          first_log_ns = frame.t_ns;
-          first_clock_ns = monotonic_ns();
-        }
-        const std::int64_t due = first_clock_ns + (frame.t_ns - first_log_ns);
-        for (std::int64_t now = monotonic_ns(); now < due && !g_stop; now = monotonic_ns()) {
-          const std::int64_t wait = due - now;
-          timespec ts{static_cast<time_t>(wait / 1000000000), static_cast<long>(wait % 1000000000)};
-          nanosleep(&ts, nullptr);
-        }
+      const std::int64_t due = first_clock_ns + (frame.t_ns - first_log_ns);
+      for (std::int64_t now = monotonic_ns(); now < due && !g_stop; now = monotonic_ns()) {
+        const std::int64_t wait = due - now;
+        timespec ts{static_cast<time_t>(wait / 1000000000), static_cast<long>(wait % 1000000000)};
+        nanosleep(&ts, nullptr);
       }
-      if (!any || frame.t_ns > last_ns) last_ns = frame.t_ns;
-      any = true;
-      pipe.push(frame, sink);
-    }
-    if (any && !g_stop) pipe.advance_to(last_ns, sink);
+      return g_stop == 0;
+    };
+    pipeline::run_replay(replay, pipe, sink, pace);
     std::fflush(out);
     print_summary(cfg, pipe, &replay, tx.get(), tx_log_frames, g_stop != 0);
   }

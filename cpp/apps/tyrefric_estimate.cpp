@@ -8,13 +8,15 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
-#include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "tyrefric/estimator/columns.hpp"
 #include "tyrefric/estimator/config.hpp"
 #include "tyrefric/estimator/friction_estimator.hpp"
+#include "tyrefric/pipeline/estimate_output.hpp"
 
 using namespace tyrefric::estimator;
 
@@ -29,62 +31,13 @@ std::vector<std::string> split(const std::string& line) {
   return out;
 }
 
+// The input column's field (estimator/columns.hpp), or nullptr for a column the estimator
+// does not read.
 double* slot(SensorSample& s, const std::string& name) {
-  static const char* names[] = {"t", "steering_wheel_angle", "ay", "yaw_rate", "vx_sensor", "vy_sensor",
-                                "tie_rod_force_fl", "tie_rod_force_fr", "arm_angle_fl", "arm_angle_fr",
-                                "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr"};
-  double* slots[] = {&s.t, &s.steering_wheel_angle, &s.ay, &s.yaw_rate, &s.vx_sensor, &s.vy_sensor,
-                     &s.tie_rod_force_fl, &s.tie_rod_force_fr, &s.arm_angle_fl, &s.arm_angle_fr,
-                     &s.wheel_speed_fl, &s.wheel_speed_fr, &s.wheel_speed_rl, &s.wheel_speed_rr};
-  for (int i = 0; i < 14; ++i) {
-    if (name == names[i]) return slots[i];
+  for (const auto& in : kInputSignals) {
+    if (name == in.name) return &(s.*in.member);
   }
   return nullptr;
-}
-
-void write_header(std::ostream& out) {
-  out << "t";
-  for (const char* w : {"fl", "fr"}) {
-    for (const char* c : {"fz", "fy", "mz_total", "mz_caster", "mz_vertical", "mz_pneumatic", "mz_tyre",
-                          "half_contact_length", "trail", "adhesion_fraction", "transition_point", "mu_used",
-                          "mu_potential_mz", "mu_potential_fy", "mu_potential_sample_std", "mu_potential",
-                          "mu_potential_std", "time_since_update", "mu_available", "caster", "kingpin",
-                          "tie_rod_lever_arm", "zero_slip_trail_learned", "flags"}) {
-      out << "," << c << "_" << w;
-    }
-  }
-  for (const char* c : {"steering_angle", "vx", "vy", "sideslip_angle", "slip_angle_front", "slip_angle_rear",
-                        "fy_front", "fy_rear", "yaw_acceleration", "vehicle_flags"}) {
-    out << "," << c;
-  }
-  out << "\n";
-}
-
-void write_row(std::ostream& out, const FrictionState& st) {
-  char buf[40];
-  const auto num = [&](double v) {
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    out << buf;
-  };
-  num(st.t);
-  for (const WheelState* w : {&st.fl, &st.fr}) {
-    for (double v : {w->fz, w->fy, w->mz_total, w->mz_caster, w->mz_vertical, w->mz_pneumatic, w->mz_tyre,
-                     w->half_contact_length, w->trail, w->adhesion_fraction, w->transition_point, w->mu_used,
-                     w->mu_potential_mz, w->mu_potential_fy, w->mu_potential_sample_std, w->mu_potential,
-                     w->mu_potential_std, w->time_since_update, w->mu_available, w->caster, w->kingpin,
-                     w->tie_rod_lever_arm, w->zero_slip_trail_learned}) {
-      out << ",";
-      num(v);
-    }
-    out << "," << w->flags;
-  }
-  const VehicleState& v = st.vehicle;
-  for (double x : {v.steering_angle, v.vx, v.vy, v.sideslip_angle, v.slip_angle_front, v.slip_angle_rear, v.fy_front,
-                   v.fy_rear, v.yaw_acceleration}) {
-    out << ",";
-    num(x);
-  }
-  out << "," << v.flags << "\n";
 }
 
 int usage() {
@@ -111,30 +64,31 @@ int main(int argc, char** argv) {
   try {
     const EstimatorConfig config = load_config(config_path);
     std::ifstream in_file;
-    std::ofstream out_file;
     std::istream* in = &std::cin;
-    std::ostream* out = &std::cout;
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> out_file(nullptr, &std::fclose);
+    std::FILE* out = stdout;
     if (!positional.empty() && positional[0] != "-") {
       in_file.open(positional[0]);
       if (!in_file) throw std::runtime_error("cannot open " + positional[0]);
       in = &in_file;
     }
     if (positional.size() == 2 && positional[1] != "-") {
-      out_file.open(positional[1]);
+      out_file.reset(std::fopen(positional[1].c_str(), "w"));
       if (!out_file) throw std::runtime_error("cannot open " + positional[1]);
-      out = &out_file;
+      out = out_file.get();
     }
     std::string line;
     if (!std::getline(*in, line)) throw std::runtime_error("empty input: expected a header line");
     const std::vector<std::string> header = split(line);
-    for (const char* required : {"t", "steering_wheel_angle", "ay", "yaw_rate", "vx_sensor", "vy_sensor",
-                                 "tie_rod_force_fl", "tie_rod_force_fr", "arm_angle_fl", "arm_angle_fr"}) {
+    for (const auto& input : kInputSignals) {
+      if (input.presence != Presence::required) continue;
       bool found = false;
-      for (const auto& h : header) found = found || h == required;
-      if (!found) throw std::runtime_error(std::string("missing input column '") + required + "'");
+      for (const auto& h : header) found = found || h == input.name;
+      if (!found) throw std::runtime_error(std::string("missing input column '") + input.name + "'");
     }
     FrictionEstimator estimator(config);
-    write_header(*out);
+    tyrefric::pipeline::CsvEstimateWriter csv(out);
+    if (!csv.write_header()) throw std::runtime_error("writing the output failed");
     std::size_t row = 1;
     while (std::getline(*in, line)) {
       ++row;
@@ -152,7 +106,7 @@ int main(int argc, char** argv) {
           *p = std::strtod(cells[c].c_str(), nullptr);  // "nan"/"inf" parse too
         }
       }
-      write_row(*out, estimator.step(s));
+      if (!csv.write(estimator.step(s))) throw std::runtime_error("writing the output failed");
     }
   } catch (const std::exception& e) {
     std::cerr << "tyrefric_estimate: " << e.what() << "\n";

@@ -4,8 +4,8 @@ The numerics live in the C++ core (``tyrefric._core``); this package re-exports 
 public names and adds what only Python does (calibration, simulation, plots, CLI).
 """
 
-from tyrefric._core import __version__
 from tyrefric import brush, can, characteristic, geometry, magic_formula, vehicle
+from tyrefric._core import __version__
 from tyrefric.config import ConfigError, EstimatorConfig, config_from_mapping, default_config_path, load_config
 from tyrefric.estimator import Estimator, Flag, decode_flags
 from tyrefric.pipeline import replay, replay_messages

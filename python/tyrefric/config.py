@@ -18,6 +18,8 @@ from tyrefric import _core
 
 ConfigError = _core.estimator.ConfigError
 EstimatorConfig = _core.estimator.EstimatorConfig
+# What load_config returns: an EstimatorConfig with its validated [can] section.
+PipelineConfig = _core.pipeline.PipelineConfig
 
 _DATA = pathlib.Path(__file__).resolve().parent / "data"
 _BUNDLED_DBC = _DATA / "dbc"
@@ -35,12 +37,12 @@ def default_config_path() -> pathlib.Path:
     return _DATA / "golf_mk5_variant.toml"
 
 
-def load_config(path: Optional[Union[str, os.PathLike]] = None) -> EstimatorConfig:
-    """Read and validate a configuration file; None gives the bundled default."""
+def load_config(path: Optional[Union[str, os.PathLike]] = None) -> PipelineConfig:
+    """Read and validate a configuration file ([can] included); None gives the bundled default."""
     target = default_config_path() if path is None else pathlib.Path(path)
     if not target.is_file():
         raise FileNotFoundError(f"configuration file not found: {target}")
-    return _core.estimator.load_config(str(target), _dbc_directory(target))
+    return _core.pipeline.load_config(str(target), _dbc_directory(target))
 
 
 def read_document(path: Optional[Union[str, os.PathLike]] = None) -> dict:
@@ -54,9 +56,9 @@ def read_document(path: Optional[Union[str, os.PathLike]] = None) -> dict:
         return tomllib.load(f)
 
 
-def config_from_mapping(document: Mapping[str, Any], source_name: str = "<mapping>") -> EstimatorConfig:
+def config_from_mapping(document: Mapping[str, Any], source_name: str = "<mapping>") -> PipelineConfig:
     """Validate a parsed configuration (nested mappings as ``tomllib`` returns them)."""
-    return _core.estimator.load_config_string(to_toml(document), source_name, _dbc_directory(None))
+    return _core.pipeline.load_config_string(to_toml(document), source_name, _dbc_directory(None))
 
 
 def to_toml(document: Mapping[str, Any]) -> str:

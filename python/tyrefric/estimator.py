@@ -9,7 +9,8 @@ Input names are METHOD.md section 1's; outputs are ``OUTPUT_COLUMNS``. Flags are
 from __future__ import annotations
 
 import enum
-from typing import Dict, List, Optional
+import os
+from typing import Dict, List, Union
 
 import numpy as np
 
@@ -18,14 +19,17 @@ from tyrefric.config import EstimatorConfig, load_config
 
 _est = _core.estimator
 
-INPUT_COLUMNS = ("t", "steering_wheel_angle", "ay", "yaw_rate", "vx_sensor", "vy_sensor",
-                 "tie_rod_force_fl", "tie_rod_force_fr", "arm_angle_fl", "arm_angle_fr")
-OPTIONAL_INPUT_COLUMNS = ("wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr", "drive_torque",
-                          "stale_signals")
-OUTPUT_COLUMNS = tuple(_est.OUTPUT_COLUMNS)
+# The data contract comes from the C++ schema (cpp/include/tyrefric/estimator/schema.hpp):
+# ``INPUTS``/``OUTPUTS``/``FLAG_TABLE`` give every name with its unit and meaning.
+INPUTS = tuple(dict(d) for d in _est.INPUTS)
+OUTPUTS = tuple(dict(d) for d in _est.OUTPUTS)
+FLAG_TABLE = tuple(dict(d) for d in _est.FLAG_TABLE)
+INPUT_COLUMNS = tuple(d["name"] for d in INPUTS if d["required"])
+OPTIONAL_INPUT_COLUMNS = tuple(d["name"] for d in INPUTS if not d["required"]) + ("stale_signals",)
+OUTPUT_COLUMNS = tuple(d["name"] for d in OUTPUTS)
 SIGNALS = tuple(_est.SIGNALS)  # bit i of ``stale_signals`` marks SIGNALS[i] stale
 
-Flag = enum.IntFlag("Flag", {name: int(bit) for name, bit in _est.FLAGS.items()})
+Flag = enum.IntFlag("Flag", {d["name"]: int(d["bit"]) for d in FLAG_TABLE})
 Flag.__doc__ = "Validity bits of C++ tyrefric::estimator::Flag (same numbers)."
 BLOCKING_FLAGS = Flag(int(_est.BLOCKING_FLAGS))
 # Faults (plausibility monitors, docs/monitors.md): while one is set the estimate is "unknown".
@@ -56,14 +60,30 @@ def stale_mask(*signals: str) -> int:
 
 
 class Estimator:
-    """Per-wheel friction potential from the physical signals; state persists between calls."""
+    """Per-wheel friction potential from the physical signals; state persists between calls.
 
-    def __init__(self, config: Optional[EstimatorConfig] = None):
-        self.config = load_config() if config is None else config
+    ``config`` is what :func:`tyrefric.load_config` returns, a path to a configuration file,
+    or None (the bundled car). One estimator's state is sequential: ``step``/``run`` called
+    from several threads on the same object run one after the other (a lock in C++), never
+    interleaved. ``copy.copy`` and ``copy.deepcopy`` give an independent estimator that
+    continues from the same state.
+    """
+
+    def __init__(self, config: Union[EstimatorConfig, str, "os.PathLike[str]", None] = None):
+        self.config = config if isinstance(config, EstimatorConfig) else load_config(config)
         self._core = _est.FrictionEstimator(self.config)
 
     def __repr__(self) -> str:
         return f"Estimator({self.config!r})"
+
+    def __copy__(self) -> "Estimator":
+        other = object.__new__(Estimator)
+        other.config = self.config
+        other._core = self._core.copy()
+        return other
+
+    def __deepcopy__(self, memo) -> "Estimator":
+        return self.__copy__()
 
     def reset(self) -> None:
         """Back to the initial state (fusion, filters, learner)."""
@@ -72,21 +92,35 @@ class Estimator:
     def step(self, sample: Dict[str, float]) -> Dict[str, float]:
         """One sample (keys: INPUT_COLUMNS, optional OPTIONAL_INPUT_COLUMNS and ``age_s``)."""
         sample = dict(sample)
-        if "stale_signals" in sample:
-            sample["stale_signals"] = int(sample["stale_signals"])
+        if "stale_signals" in sample:  # a whole number of any type (a DataFrame row gives floats)
+            value = sample["stale_signals"]
+            try:
+                mask = int(value)
+            except (TypeError, ValueError, OverflowError):
+                mask = None
+            if mask is None or mask != value or not 0 <= mask < 1 << 32:
+                raise TypeError(f"input 'stale_signals': expected an integer bit mask, got {value!r}")
+            sample["stale_signals"] = mask
         return self._core.step(sample)
 
     def run(self, samples):
         """Step through a DataFrame of samples (continuing from the current state)."""
         import pandas as pd
 
+        duplicated = sorted({str(c) for c in samples.columns[samples.columns.duplicated()]})
+        if duplicated:
+            raise ValueError(f"duplicate input column(s): {', '.join(repr(c) for c in duplicated)}")
         missing = [c for c in INPUT_COLUMNS if c not in samples.columns]
         if missing:
             raise KeyError(f"missing input column(s): {', '.join(repr(m) for m in missing)}")
-        columns = {c: np.ascontiguousarray(samples[c].to_numpy(dtype=np.float64)) for c in INPUT_COLUMNS}
-        for c in OPTIONAL_INPUT_COLUMNS:
-            if c in samples.columns:
-                dtype = np.uint32 if c == "stale_signals" else np.float64
+        columns = {}
+        for c in INPUT_COLUMNS + OPTIONAL_INPUT_COLUMNS:
+            if c not in samples.columns:
+                continue
+            dtype = np.uint32 if c == "stale_signals" else np.float64
+            try:
                 columns[c] = np.ascontiguousarray(samples[c].to_numpy(dtype=dtype))
+            except (TypeError, ValueError) as e:
+                raise TypeError(f"input column {c!r}: expected numbers ({e})") from None
         out = self._core.run(columns)
         return pd.DataFrame({name: out[name] for name in OUTPUT_COLUMNS}, index=samples.index)

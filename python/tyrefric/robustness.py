@@ -18,9 +18,7 @@ frame is older than ``STALE_AFTER_S`` is marked stale (``stale_signals``).
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import pathlib
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 

@@ -21,6 +21,14 @@ foreach(area ${TYREFRIC_TEST_AREAS})
   endif()
 endforeach()
 
+# The areas whose tests check that the real-time path allocates nothing share one counting
+# operator new (support/allocation_counter.cpp).
+foreach(area estimator pipeline tyre)
+  if(TARGET test_${area})
+    target_sources(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp)
+  endif()
+endforeach()
+
 # The pipeline tests also run the tyrefric-ecu program on hand-made logs.
 if(TARGET test_pipeline AND TARGET tyrefric-ecu)
   add_dependencies(test_pipeline tyrefric-ecu)

@@ -5,9 +5,9 @@ file/column/row message; the input is never overwritten without --in-place."""
 from __future__ import annotations
 
 import shutil
-import tomllib
 
 import pytest
+import tomllib
 
 from _calibration_support import BENCH_DIR, CONFIG, truths
 from tyrefric import calibration
@@ -16,7 +16,7 @@ from tyrefric.cli import build_parser, main
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 CASES = {
-    "tierod": ("tierod_multifrequency.csv", ("sensors", "tie_rod", "load_washer_sensitivity_pc_per_n")),
+    "tie-rod": ("tie_rod_multifrequency.csv", ("sensors", "tie_rod", "load_washer_sensitivity_pc_per_n")),
     "arm-angle": ("arm_angle_multipoint.csv", ("sensors", "arm_angle", "differential_sensitivity_v_per_deg")),
     "wheel-load": ("wheel_load_hysteresis_saturation.csv", ("sensors", "wheel_load", "valid_kg")),
     "contact-length": ("contact_length_profiles.csv", ("tyre", "footprint", "power_law_n")),
@@ -37,7 +37,10 @@ def test_every_registered_workflow_has_a_subcommand():
     sub = next(a for a in parser._subparsers._group_actions if a.dest == "command")  # noqa: SLF001
     workflows = next(a for a in sub.choices["calibrate"]._subparsers._group_actions)  # noqa: SLF001
     names = {module.NAME for module in calibration.workflow_modules()}
-    assert set(workflows.choices) == names == set(CASES)
+    aliases = {a for module in calibration.workflow_modules() for a in getattr(module, "ALIASES", ())}
+    assert aliases == {"tierod"}  # the tie-rod workflow's earlier spelling still works
+    assert set(workflows.choices) == names | aliases
+    assert names == set(CASES)
 
 
 @pytest.mark.parametrize("workflow", sorted(CASES))
@@ -57,18 +60,18 @@ def test_workflow_writes_config_copy_and_plot(workflow, tmp_path, capsys):
 
 
 def test_cli_values_are_the_calibrated_ones(tmp_path):
-    truth = truths()["tierod_multifrequency.csv"]
+    truth = truths()["tie_rod_multifrequency.csv"]
     # A config whose amplifier scale is the generator's, so the volts convert to its pC.
     config = calibration.write_config_copy(CONFIG, {("sensors", "tie_rod", "amplifier_scale_pc_per_v"):
                                                     truth["amplifier_scale_pc_per_v"]}, tmp_path / "car.toml")
     out = tmp_path / "out.toml"
-    assert main(["calibrate", "tierod", str(BENCH_DIR / "tierod_multifrequency.csv"), "--config", str(config),
+    assert main(["calibrate", "tie-rod", str(BENCH_DIR / "tie_rod_multifrequency.csv"), "--config", str(config),
                  "-o", str(out)]) == 0
     tie_rod = tomllib.loads(out.read_text(encoding="utf-8"))["sensors"]["tie_rod"]
-    # Tolerance: 4.5 x the spectral std of one 10 s segment (see test_calibration_tierod).
+    # Tolerance: 4.5 x the spectral std of one 10 s segment (see test_calibration_tie_rod).
     assert tie_rod["load_washer_sensitivity_pc_per_n"] == pytest.approx(truth["sensitivity_pc_per_n"], abs=2e-3)
     assert tie_rod["amplifier_scale_pc_per_v"] == truth["amplifier_scale_pc_per_v"]  # not given: left alone
-    assert main(["calibrate", "tierod", str(BENCH_DIR / "tierod_multifrequency.csv"), "--config", str(config),
+    assert main(["calibrate", "tie-rod", str(BENCH_DIR / "tie_rod_multifrequency.csv"), "--config", str(config),
                  "-o", str(tmp_path / "scaled.toml"), "--amplifier-scale-pc-per-v", "2000"]) == 0
     scaled = tomllib.loads((tmp_path / "scaled.toml").read_text(encoding="utf-8"))["sensors"]["tie_rod"]
     assert scaled["amplifier_scale_pc_per_v"] == 2000.0  # given: written
@@ -87,7 +90,7 @@ def test_every_workflow_chained_gives_a_config_the_estimator_loads(tmp_path, cap
 
     config = tmp_path / "car.toml"
     shutil.copy(CONFIG, config)
-    for workflow in ("tierod", "arm-angle", "wheel-load", "contact-length", "lever-arm", "trail"):
+    for workflow in ("tie-rod", "arm-angle", "wheel-load", "contact-length", "lever-arm", "trail"):
         record, _ = CASES[workflow]
         assert main(["calibrate", workflow, str(BENCH_DIR / record), "--config", str(config), "--in-place"]) == 0
     capsys.readouterr()

@@ -7,69 +7,69 @@ from __future__ import annotations
 import filecmp
 import subprocess
 import sys
-import tomllib
 
 import numpy as np
 import pandas as pd
 import pytest
+import tomllib
 
 from _calibration_support import BENCH_DIR, CONFIG, GENERATOR
 from tyrefric.calibration import (
     CalibrationDataError,
     ConfigWriteError,
+    _io,
     contact_length,
     read_record,
-    tierod,
+    tie_rod,
     wheel_load,
     write_config_copy,
 )
-from tyrefric.calibration import _io
 
 
-def _tierod_csv(tmp_path, frame, name="bad.csv"):
+def _tie_rod_csv(tmp_path, frame, name="bad.csv"):
     path = tmp_path / name
     frame.to_csv(path, index=False)
     return path
 
 
-def _tierod_frame():
-    return pd.read_csv(BENCH_DIR / "tierod_drift_noise.csv")
+def _tie_rod_frame():
+    return pd.read_csv(BENCH_DIR / "tie_rod_drift_noise.csv")
 
 
 def test_missing_column_names_file_and_column(tmp_path):
-    path = _tierod_csv(tmp_path, _tierod_frame().drop(columns=["reference_force_n"]))
+    path = _tie_rod_csv(tmp_path, _tie_rod_frame().drop(columns=["reference_force_n"]))
     with pytest.raises(CalibrationDataError) as info:
-        tierod.calibrate(read_record(path))
+        tie_rod.calibrate(read_record(path))
     assert str(info.value) == (f"{path}, column 'reference_force_n': missing column "
                                "(columns present: t_s, chain_charge_pc)")
     assert (info.value.file, info.value.column, info.value.row) == (str(path), "reference_force_n", None)
 
 
 def test_missing_alternative_columns_lists_them(tmp_path):
-    path = _tierod_csv(tmp_path, _tierod_frame().drop(columns=["chain_charge_pc"]))
+    path = _tie_rod_csv(tmp_path, _tie_rod_frame().drop(columns=["chain_charge_pc"]))
     with pytest.raises(CalibrationDataError, match=r"column 'chain_charge_pc': missing column: need one of "
                                                    r"'chain_charge_pc', 'chain_output_v'"):
-        tierod.calibrate(read_record(path))
+        tie_rod.calibrate(read_record(path))
 
 
 def test_nan_run_names_column_and_first_row(tmp_path):
-    frame = _tierod_frame()
+    frame = _tie_rod_frame()
     frame.loc[9:12, "reference_force_n"] = np.nan  # data rows 10 ... 13 (CSV lines 11 ... 14)
-    path = _tierod_csv(tmp_path, frame)
+    path = _tie_rod_csv(tmp_path, frame)
     with pytest.raises(CalibrationDataError) as info:
-        tierod.calibrate(read_record(path))
+        tie_rod.calibrate(read_record(path))
     assert str(info.value) == (f"{path}, column 'reference_force_n', row 10: missing values (NaN/inf) in rows 10-13, "
                                "a run of 4")
     assert info.value.row == 10
 
 
 def test_single_nan_and_later_runs_are_counted(tmp_path):
-    frame = _tierod_frame()
+    frame = _tie_rod_frame()
     frame.loc[4, "chain_charge_pc"] = np.nan
     frame.loc[100:101, "chain_charge_pc"] = np.nan
     with pytest.raises(CalibrationDataError, match=r"column 'chain_charge_pc', row 5: missing values \(NaN/inf\) in "
                                                    r"row 5, a run of 1; 3 missing values in the column in all"):
-        tierod.calibrate(read_record(_tierod_csv(tmp_path, frame)))
+        tie_rod.calibrate(read_record(_tie_rod_csv(tmp_path, frame)))
 
 
 def test_text_in_a_numeric_column_names_the_row(tmp_path):
@@ -80,9 +80,9 @@ def test_text_in_a_numeric_column_names_the_row(tmp_path):
 
 
 def test_too_short_records(tmp_path):
-    path = _tierod_csv(tmp_path, _tierod_frame().head(20))
+    path = _tie_rod_csv(tmp_path, _tie_rod_frame().head(20))
     with pytest.raises(CalibrationDataError, match=rf"^{path}: too short: 20 rows, need at least 32"):
-        tierod.calibrate(read_record(path))
+        tie_rod.calibrate(read_record(path))
     empty = tmp_path / "empty.csv"
     empty.write_text("", encoding="utf-8")
     with pytest.raises(CalibrationDataError, match=rf"^{empty}: too short: the file holds no header and no rows"):
@@ -97,7 +97,7 @@ def test_non_monotonic_loads_in_a_file(tmp_path):
     frame = pd.read_csv(BENCH_DIR / "wheel_load_hysteresis_saturation.csv")
     # Sweep 2 is the first downward sweep (data rows 16 ... 30); swap two of its loads.
     frame.loc[[19, 20], "load_kg"] = frame.loc[[20, 19], "load_kg"].to_numpy()
-    path = _tierod_csv(tmp_path, frame, "sweeps.csv")
+    path = _tie_rod_csv(tmp_path, frame, "sweeps.csv")
     with pytest.raises(CalibrationDataError, match=rf"^{path}, column 'load_kg', row 21: loads not monotonic in "
                                                    r"downward sweep 2"):
         wheel_load.calibrate(read_record(path))
@@ -122,14 +122,14 @@ def test_parquet_reads_like_csv(tmp_path):
 
 
 def test_config_copy_has_new_values_and_the_rest_unchanged(tmp_path):
-    result = tierod.calibrate(read_record(BENCH_DIR / "tierod_drift_noise.csv"))
+    result = tie_rod.calibrate(read_record(BENCH_DIR / "tie_rod_drift_noise.csv"))
     out = write_config_copy(CONFIG, result.parameters, tmp_path / "out.toml")
     before_text = CONFIG.read_text(encoding="utf-8")
     after_text = out.read_text(encoding="utf-8")
     before = tomllib.loads(before_text)
     after = tomllib.loads(after_text)  # valid TOML
     value = after["sensors"]["tie_rod"]["load_washer_sensitivity_pc_per_n"]
-    assert value == pytest.approx(result.parameters[tierod.SENSITIVITY_KEY], rel=1e-8)
+    assert value == pytest.approx(result.parameters[tie_rod.SENSITIVITY_KEY], rel=1e-8)
     assert value != before["sensors"]["tie_rod"]["load_washer_sensitivity_pc_per_n"]
     after["sensors"]["tie_rod"]["load_washer_sensitivity_pc_per_n"] = before["sensors"]["tie_rod"][
         "load_washer_sensitivity_pc_per_n"]
@@ -158,7 +158,7 @@ def test_refuses_to_overwrite_without_in_place(tmp_path):
     config = tmp_path / "car.toml"
     config.write_text(CONFIG.read_text(encoding="utf-8"), encoding="utf-8")
     original = config.read_text(encoding="utf-8")
-    updates = {tierod.SENSITIVITY_KEY: 3.5}
+    updates = {tie_rod.SENSITIVITY_KEY: 3.5}
     with pytest.raises(ConfigWriteError, match=rf"^{config}: output is the input config; refusing to overwrite it "
                                                r"without --in-place$"):
         write_config_copy(config, updates, config)
@@ -180,7 +180,7 @@ def test_refuses_to_overwrite_without_in_place(tmp_path):
 
 def test_non_finite_values_are_not_written(tmp_path):
     with pytest.raises(ConfigWriteError, match="non-finite"):
-        write_config_copy(CONFIG, {tierod.SENSITIVITY_KEY: float("nan")}, tmp_path / "out.toml")
+        write_config_copy(CONFIG, {tie_rod.SENSITIVITY_KEY: float("nan")}, tmp_path / "out.toml")
     assert not (tmp_path / "out.toml").exists()
 
 
@@ -190,7 +190,7 @@ def test_every_key_a_workflow_writes_is_in_the_contract():
     from tyrefric.calibration import arm_angle, lever_arm
 
     contract = tomllib.loads(CONFIG.read_text(encoding="utf-8"))
-    written = [tierod.SENSITIVITY_KEY, tierod.SCALE_KEY, arm_angle.SENSITIVITY_KEY, arm_angle.ZERO_KEY,
+    written = [tie_rod.SENSITIVITY_KEY, tie_rod.SCALE_KEY, arm_angle.SENSITIVITY_KEY, arm_angle.ZERO_KEY,
                wheel_load.ANGLE_KEY, wheel_load.LOAD_KEY, wheel_load.VALID_KEY, contact_length.MODEL_KEY,
                contact_length.FZ_KEY, contact_length.HALF_LENGTH_KEY]
     for path in written:

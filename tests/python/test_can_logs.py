@@ -10,11 +10,10 @@ import gzip
 import shutil
 import subprocess
 
-import numpy as np
-import pytest
-
 import can as pycan
 import cantools
+import numpy as np
+import pytest
 
 from tyrefric import can as tcan
 

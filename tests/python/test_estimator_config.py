@@ -144,6 +144,7 @@ def test_default_config_through_the_path_and_through_tomllib_give_identical_outp
 
 def test_bundled_car_is_built_from_the_reference_data(reference_dir):
     import csv
+
     import tomllib
 
     reference = tomllib.loads((reference_dir / "golf_mk5_variant.toml").read_text())

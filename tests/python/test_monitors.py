@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 import tyrefric
-from tyrefric.estimator import FAULT_FLAGS, BLOCKING_FLAGS, Flag, decode_flags, is_valid
+from tyrefric.estimator import BLOCKING_FLAGS, FAULT_FLAGS, Flag, decode_flags, is_valid
 
 # The numbering is a contract (logged data, CAN output): bits 13-25, as in estimator/flags.hpp.
 MONITOR_FLAGS = [

@@ -77,12 +77,8 @@ def sensor_frame(config, n=600):
 
 
 def crc8_sae_j1850(data: bytes) -> int:
-    crc = 0xFF
-    for byte in data:
-        crc ^= byte
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-    return crc ^ 0xFF
+    """The supervisor's CRC-8/SAE-J1850 (the one implementation, bound from C++)."""
+    return tyrefric._core.can.compute_checksum("crc8_sae_j1850", bytes(data), len(data))
 
 
 def with_xor(payload: bytes) -> bytes:
@@ -232,8 +228,8 @@ def test_per_bus_files_and_python_can_messages_give_the_same_rows(config, dbs, e
     df, _, path = encoded
     whole = tyrefric.replay(path, config)
     # One file per bus, with interface names the config does not know.
-    files = {"vehicle": tmp_path / "veh.log", "optical": tmp_path / "opt.log", "tierod": tmp_path / "tie.log"}
-    names = {"can0": "vehicle", "can1": "optical", "can2": "tierod"}
+    files = {"vehicle": tmp_path / "veh.log", "optical": tmp_path / "opt.log", "tie_rod": tmp_path / "tie.log"}
+    names = {"can0": "vehicle", "can1": "optical", "can2": "tie_rod"}
     split = {bus: [] for bus in files}
     for line in path.read_text().splitlines():
         iface = line.split()[1]
@@ -315,7 +311,7 @@ def test_ecu_program_replay_matches_python_replay(encoded, tmp_path):
 @pytest.mark.skipif(os.path.exists("/proc/net/can"), reason="this kernel has PF_CAN: EAFNOSUPPORT cannot occur")
 def test_ecu_program_live_can_reports_missing_pf_can():
     run = subprocess.run([_ecu_program(), "--config", str(tyrefric.default_config_path()),
-                          "--can", "vehicle=can0,optical=can1,tierod=can2"], capture_output=True, text=True, timeout=30)
+                          "--can", "vehicle=can0,optical=can1,tie_rod=can2"], capture_output=True, text=True, timeout=30)
     assert run.returncode == 3
     assert run.stdout == ""
     assert "this kernel has no PF_CAN socket support" in run.stderr
@@ -326,3 +322,47 @@ def test_pipeline_and_estimator_have_the_same_output_columns():
     from tyrefric import _core
 
     assert list(_core.pipeline.OUTPUT_COLUMNS) == list(_core.estimator.OUTPUT_COLUMNS)
+
+
+def test_ecu_output_frames_carry_validity_and_faults(config, dbs, encoded, tmp_path):
+    """estimate_invalid reaches the bus: the frames tyrefric-ecu transmits, decoded by cantools
+    with the bundled estimator_output.dbc, say what the estimator's state says."""
+    _, _, path = encoded
+    # The optical bus (can1) silent for 0.4 s: its inputs go stale (a fault) and the estimate
+    # becomes unknown, then recovers.
+    gap = tmp_path / "gap.log"
+    lines = []
+    for line in path.read_text().splitlines():
+        t = float(line[1:line.index(")")]) - T0_NS * 1e-9
+        if not (" can1 " in line and 1.0 <= t < 1.4):
+            lines.append(line)
+    gap.write_text("\n".join(lines) + "\n")
+    csv, tx = tmp_path / "ecu.csv", tmp_path / "tx.log"
+    run = subprocess.run([_ecu_program(), "--config", str(tyrefric.default_config_path()), "--replay", str(gap),
+                          "--output", str(csv), "--tx-log", str(tx)], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    table = pd.read_csv(csv)
+    row_of = {round(t * 1e6): i for i, t in enumerate(table["t"].to_numpy())}
+    db = dbs["estimator_output"]
+    invalid, fault_mask = int(Flag.estimate_invalid), tyrefric.Estimator(config)._core.fault_flags
+    seen = {"valid": set(), "fault": set()}
+    frames = 0
+    for line in tx.read_text().splitlines():
+        stamp, _, frame = line.split()
+        can_id, data = frame.split("#")
+        message = db.get_message_by_frame_id(int(can_id, 16))
+        decoded = message.decode(bytes.fromhex(data))
+        wheel = message.name[-2:].lower()  # Estimate_FL -> fl
+        row = table.iloc[row_of[round(float(stamp[1:-1]) * 1e6)]]
+        flags = int(row[f"flags_{wheel}"])
+        prefix = wheel.upper() + "_"
+        assert decoded[prefix + "Valid"] == (0 if flags & invalid else 1)
+        assert decoded[prefix + "Fault"] == (1 if flags & fault_mask else 0)
+        assert decoded[prefix + "Flags"] == flags & 0xFFF
+        assert decoded[prefix + "MuPotential"] == pytest.approx(min(row[f"mu_potential_{wheel}"], 4.095), abs=0.0005)
+        seen["valid"].add(decoded[prefix + "Valid"])
+        seen["fault"].add(decoded[prefix + "Fault"])
+        frames += 1
+    assert frames == 2 * -(-len(table) // 4)  # 50 Hz of the 200 Hz ticks from the first, two messages
+    # Both states on the bus (a constant bit would pass the comparisons above only by luck).
+    assert seen["valid"] == {0, 1} and seen["fault"] == {0, 1}

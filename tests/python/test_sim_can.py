@@ -8,7 +8,7 @@ import pytest
 from tyrefric import can
 from tyrefric.sim import buses
 from tyrefric.sim.config import load_sim_config
-from tyrefric.sim.run import bus_plans, build_channels
+from tyrefric.sim.run import build_channels, bus_plans
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +82,7 @@ def test_counters_and_checksums_as_the_dbc_comments_specify(encoded):
             assert msg.decode(payload)[counter] == i % 16
     adc = next(s for s in frames["arm_angle"][1] if "arm_angle_fl" in s.values)
     for payload in adc.payloads[:40]:
-        assert payload[7] == buses.crc8_sae_j1850(payload[:7])
+        assert payload[7] == buses.checksum("crc8_sae_j1850", payload, 7)
 
 
 def test_canopen_bus_starts_with_nmt_and_sends_one_pdo_per_sync(encoded):

@@ -8,12 +8,12 @@ import pathlib
 import numpy as np
 import pytest
 
-from tyrefric.sim import sensors as sn
 from tyrefric.sim import buses
+from tyrefric.sim import sensors as sn
 from tyrefric.sim.config import DEFAULT_SIM_CONFIG, load_sim_config
 from tyrefric.sim.surface import Ring, Strip, SurfaceMap
 from tyrefric.sim.truth_tyre import make_truth_tyre
-from tyrefric.sim.vehicle import GRAVITY, CirclePath, VehicleParameters, simulate_vehicle
+from tyrefric.sim.vehicle import GRAVITY, CirclePath, SimulatedCar, simulate_vehicle
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +55,7 @@ def test_surface_map_lanes_by_position():
 
 def test_coasting_deceleration_matches_rolling_resistance_and_drag(config):
     """Straight ahead (R = 1e6 m) the model's deceleration is (f_r m g + 1/2 rho cdA v^2) / m."""
-    params = VehicleParameters.from_config(config.vehicle)
+    params = SimulatedCar.from_config(config.vehicle)
     tyre = make_truth_tyre(config, config.vehicle)
     v0 = 20.0
     rec = simulate_vehicle(params, config.resistance, config.driver, tyre, SurfaceMap.uniform(1.0),
@@ -71,7 +71,7 @@ def test_coasting_deceleration_matches_rolling_resistance_and_drag(config):
 def test_steady_circle_kinematics_and_load_transfer(config):
     """On a steady circle: r = V/R, ay = V r; the wheel loads sum to m g and the front axle's
     left/right difference is 2 k_F m ay h / t_w (METHOD.md 2)."""
-    params = VehicleParameters.from_config(config.vehicle)
+    params = SimulatedCar.from_config(config.vehicle)
     tyre = make_truth_tyre(config, config.vehicle)
     rec = simulate_vehicle(params, config.resistance, config.driver, tyre, SurfaceMap.uniform(1.0),
                            CirclePath((0.0, 0.0), 40.0, 1), 12.0, 0.5, config.step_s, 4.0)
@@ -108,12 +108,24 @@ def test_kl3132_quantisation_step_and_clipping():
 
 
 def test_checksums_match_their_specifications():
-    # CRC-8/SAE-J1850 check value (catalogue of parametrised CRC algorithms): 0x4B.
-    assert buses.crc8_sae_j1850(b"123456789") == 0x4B
-    payload = bytearray(b"1234567\x00")
-    assert buses.crc8_j1850(payload) == buses.crc8_sae_j1850(b"1234567")
+    # The bus writer calls the supervisor's C++ checksum. CRC-8/SAE-J1850 check value
+    # (catalogue of parametrised CRC algorithms): 0x4B over "123456789" (skip byte outside).
+    assert buses.checksum("crc8_sae_j1850", b"123456789", 99) == 0x4B
+    # The checksum's own byte is skipped wherever it sits: byte 0 here.
+    assert buses.checksum("crc8_sae_j1850", b"\xAA123456789", 0) == 0x4B
     # XOR of 01 02 04 08 10 20 40 = 7F; byte 7 is not included.
-    assert buses.xor_checksum(bytearray([0x01, 0x02, 0x04, 0x08, 0x10, 0x20, 0x40, 0xFF])) == 0x7F
+    assert buses.checksum("xor8", bytes([0x01, 0x02, 0x04, 0x08, 0x10, 0x20, 0x40, 0xFF]), 7) == 0x7F
+    with pytest.raises(ValueError, match="checksum_kind: expected none, xor8 or crc8_sae_j1850, got 'crc16'"):
+        buses.checksum("crc16", b"\x00", 0)
+
+
+def test_which_message_carries_which_checksum_comes_from_the_config():
+    import tyrefric
+
+    sums = buses.message_checksums(tyrefric.load_config().can_signals())
+    # golf_mk5_variant.toml [can.signals.*]: checksum / checksum_kind.
+    assert sums == {"SAS_SteeringWheel": ("SAS_Checksum", "xor8"), "ESC_Dynamics": ("DYN_Checksum", "xor8"),
+                    "ESC_WheelSpeeds": ("WS_Checksum", "xor8"), "ArmAngle_ADC": ("ADC_Checksum", "crc8_sae_j1850")}
 
 
 def test_fault_transforms_compose_with_the_normal_chain():

@@ -11,10 +11,6 @@ std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llr
 
 bool is_absolute(const std::string& p) { return !p.empty() && p[0] == '/'; }
 
-const Input kMappable[] = {Input::steering_wheel_angle, Input::ay, Input::yaw_rate, Input::vx_sensor, Input::vy_sensor,
-                           Input::tie_rod_force_fl, Input::tie_rod_force_fr, Input::arm_angle_fl, Input::arm_angle_fr,
-                           Input::wheel_speed_fl, Input::wheel_speed_fr, Input::wheel_speed_rl, Input::wheel_speed_rr};
-
 std::size_t bus_named(config::TableReader& r, const CanConfig& c, const std::string& name) {
   for (std::size_t b = 0; b < c.buses.size(); ++b) {
     if (c.buses[b].name == name) return b;
@@ -29,6 +25,12 @@ std::size_t bus_named(config::TableReader& r, const CanConfig& c, const std::str
 CanConfig parse_can_config(const toml::table& table, const CanConfigContext& ctx) {
   config::TableReader r(table, ctx.prefix);
   CanConfig c;
+  c.channel_names = ctx.channel_names;
+  // The names a [can.signals.<name>] table may have, for messages.
+  std::string mappable;
+  for (const auto& n : ctx.channel_names) {
+    if (!n.empty()) mappable += (mappable.empty() ? "" : ", ") + n;
+  }
   if (auto s = r.table_if("supervision")) {
     const auto frames = s->has("recovery_frames") ? s->integer("recovery_frames") : 3;
     if (frames < 1 || frames > 10000) s->fail("recovery_frames", "expected 1..10000, got " + std::to_string(frames));
@@ -105,6 +107,7 @@ CanConfig parse_can_config(const toml::table& table, const CanConfigContext& ctx
       ch.zero_offset_v = {z[0], z[1]};
     }
     ch.sensitivity_n_per_v = ctx.tie_rod_sensitivity_n_per_v;
+    tr.channels = ctx.tie_rod_channels;
     tr.timeout_ns = seconds_to_ns(t->positive_or("timeout_s", 0.01));
     tr.latency_ns = seconds_to_ns(t->number_in_or("latency_s", 0.0, 1.0, 0.0));
     t->finish();
@@ -122,15 +125,12 @@ CanConfig parse_can_config(const toml::table& table, const CanConfigContext& ctx
     for (auto&& [key, node] : *signals) {
       const std::string name(key.str());
       SignalMapping m;
+      m.name = name;
       bool known = false;
-      for (Input in : kMappable) {
-        if (name == to_string(in)) m.input = in, known = true;
+      for (std::size_t k = 0; k < ctx.channel_names.size(); ++k) {
+        if (!name.empty() && name == ctx.channel_names[k]) m.channel = k, known = true;
       }
-      if (!known) {
-        std::string list;
-        for (Input in : kMappable) list += std::string(list.empty() ? "" : ", ") + to_string(in);
-        r.fail("signals." + name, "unknown estimator input (expected one of " + list + ")");
-      }
+      if (!known) r.fail("signals." + name, "unknown estimator input (expected one of " + mappable + ")");
       if (!node.is_table()) r.fail("signals." + name, "expected a table, got " + config::describe(node));
       config::TableReader s(*node.as_table(), r.path("signals." + name));
       m.bus = bus_named(s, c, s.string("bus"));
@@ -183,33 +183,6 @@ CanConfig parse_can_config(const toml::table& table, const CanConfigContext& ctx
     throw ConfigError("", e.what());
   }
   return c;
-}
-
-CanConfig load_can_config(const std::string& toml_path, const std::string& dbc_directory) {
-  const toml::table root = config::parse_file(toml_path);
-  const toml::table* can = root["can"].as_table();
-  if (!can) throw ConfigError("can", "required table is missing in " + toml_path);
-  CanConfigContext ctx;
-  ctx.dbc_directory = dbc_directory.empty() ? std::string(TYREFRIC_INSTALL_DATADIR) + "/dbc" : dbc_directory;
-  // sensors.tie_rod belongs to the estimator's schema; only the chain sensitivity is read
-  // here, in either of its two spellings (N/V directly, or amplifier pC/V over washer pC/N).
-  if (const toml::table* tie_rod = root["sensors"]["tie_rod"].as_table()) {
-    const auto direct = (*tie_rod)["sensitivity_n_per_v"].value<double>();
-    const auto amplifier = (*tie_rod)["amplifier_scale_pc_per_v"].value<double>();
-    const auto washer = (*tie_rod)["load_washer_sensitivity_pc_per_n"].value<double>();
-    double k = 0.0;
-    if (direct) {
-      k = *direct;
-    } else if (amplifier && washer && *washer > 0.0) {
-      k = *amplifier / *washer;
-    } else {
-      throw ConfigError("sensors.tie_rod", "expected sensitivity_n_per_v or amplifier_scale_pc_per_v and "
-                                           "load_washer_sensitivity_pc_per_n for the CANopen tie-rod channel");
-    }
-    if (!(k > 0.0) || !std::isfinite(k)) throw ConfigError("sensors.tie_rod", "expected a positive chain sensitivity [N/V]");
-    ctx.tie_rod_sensitivity_n_per_v = {k, k};
-  }
-  return parse_can_config(*can, ctx);
 }
 
 }  // namespace tyrefric::can

@@ -1,7 +1,7 @@
 #pragma once
 // Private: parse the `[can]` table of the TOML config with the shared TableReader (key
-// paths in errors, unknown keys rejected). The estimator's loader skips "can" at the root
-// and hands the table here:
+// paths in errors, unknown keys rejected). The pipeline's loader (pipeline/config.hpp) says
+// which channels exist (the estimator's input signals) and hands the table here:
 //
 //   tyrefric::can::parse_can_config(*root["can"].as_table(), context);
 //
@@ -14,12 +14,13 @@
 //                      pdo_timeout_s, amplifier_settle_s, amplifier_feedback, pdo_words,
 //                      analog_channel_fl, analog_channel_fr, zero_offset_v, timeout_s, latency_s
 //   [can.estimator]    rate_hz (sampling and estimator rate, default 200)
-//   [can.signals.<input>] bus, message, signal, unit, gain, bias, timeout_s, latency_s,
+//   [can.signals.<channel>] bus, message, signal, unit, gain, bias, timeout_s, latency_s,
 //                      counter, checksum, checksum_kind, valid_signal
 #include <toml++/toml.h>
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "config/table_reader.hpp"
 #include "tyrefric/can/signal_supervisor.hpp"
@@ -28,7 +29,10 @@ namespace tyrefric::can {
 
 struct CanConfigContext {
   std::string dbc_directory;                            // resolves relative `dbc` names
-  std::array<double, 2> tie_rod_sensitivity_n_per_v{{1000.0, 1000.0}};  // sensors.tie_rod
+  // Channel c's name ([can.signals.<name>]); "" = a channel no signal may feed (e.g. the time).
+  std::vector<std::string> channel_names;
+  std::array<std::size_t, 2> tie_rod_channels{{0, 0}};  // channels of the CANopen FL / FR forces
+  std::array<double, 2> tie_rod_sensitivity_n_per_v{{0.0, 0.0}};  // chain sensitivity [N/V]
   std::string prefix = "can";                           // key path of the table
 };
 

@@ -5,42 +5,12 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "can/can_config.hpp"
 
 namespace tyrefric::can {
 
 namespace {
-constexpr const char* kInputNames[kInputCount] = {
-    "t", "steering_wheel_angle", "ay", "yaw_rate", "vx_sensor", "vy_sensor", "tie_rod_force_fl", "tie_rod_force_fr",
-    "arm_angle_fl", "arm_angle_fr", "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr"};
 constexpr double kPi = 3.14159265358979323846;
 }  // namespace
-
-const char* to_string(Input input) noexcept {
-  const auto i = static_cast<std::size_t>(input);
-  return i < kInputCount ? kInputNames[i] : "unknown";
-}
-
-double& value_of(SupervisedSample& s, Input input) noexcept {
-  switch (input) {
-    case Input::steering_wheel_angle: return s.steering_wheel_angle;
-    case Input::ay: return s.ay;
-    case Input::yaw_rate: return s.yaw_rate;
-    case Input::vx_sensor: return s.vx_sensor;
-    case Input::vy_sensor: return s.vy_sensor;
-    case Input::tie_rod_force_fl: return s.tie_rod_force_fl;
-    case Input::tie_rod_force_fr: return s.tie_rod_force_fr;
-    case Input::arm_angle_fl: return s.arm_angle_fl;
-    case Input::arm_angle_fr: return s.arm_angle_fr;
-    case Input::wheel_speed_fl: return s.wheel_speed_fl;
-    case Input::wheel_speed_fr: return s.wheel_speed_fr;
-    case Input::wheel_speed_rl: return s.wheel_speed_rl;
-    case Input::wheel_speed_rr: return s.wheel_speed_rr;
-    case Input::t: break;
-  }
-  static thread_local double sink = 0.0;  // Input::t has no double slot (t_ns is the stamp)
-  return sink;
-}
 
 Database load_bus_database(const BusConfig& bus) {
   if (bus.dbc_paths.empty()) throw std::invalid_argument("bus '" + bus.name + "': expected at least one DBC");
@@ -96,6 +66,15 @@ std::uint8_t compute_checksum(ChecksumKind kind, const std::uint8_t* data, std::
   return kind == ChecksumKind::crc8_sae_j1850 ? static_cast<std::uint8_t>(acc ^ 0xFF) : acc;
 }
 
+const char* to_string(ChecksumKind kind) noexcept {
+  switch (kind) {
+    case ChecksumKind::none: return "none";
+    case ChecksumKind::xor8: return "xor8";
+    case ChecksumKind::crc8_sae_j1850: return "crc8_sae_j1850";
+  }
+  return "unknown";
+}
+
 struct SignalSupervisor::Plan {
   struct Mapped {
     std::size_t input = 0;
@@ -130,7 +109,7 @@ struct SignalSupervisor::State {
     unsigned good_run = 0;
     std::int64_t last_counter = -1;
   };
-  std::array<PerInput, kInputCount> inputs{};
+  std::array<PerInput, kMaxChannels> inputs{};
   std::vector<std::int64_t> drop_until_ns;
   std::vector<std::int64_t> last_t_ns;
   std::vector<BusStateModel> bus_state;
@@ -153,11 +132,14 @@ SignalSupervisor::SignalSupervisor(const CanConfig& config)
   state_->last_t_ns.assign(decoders_.size(), INT64_MIN);
   state_->bus_state.resize(decoders_.size());
 
+  if (config_.channel_names.size() > kMaxChannels) {
+    throw std::invalid_argument("can: at most " + std::to_string(kMaxChannels) + " channels");
+  }
   for (const auto& m : config_.signals) {
-    const std::string where = std::string("can.signals.") + to_string(m.input);
+    const std::string where = std::string("can.signals.") + m.name;
     if (m.bus >= decoders_.size()) throw std::invalid_argument(where + ".bus: no bus " + std::to_string(m.bus));
-    const auto i = static_cast<std::size_t>(m.input);
-    if (i == 0 || i >= kInputCount) throw std::invalid_argument(where + ": not a supervised input");
+    const auto i = m.channel;
+    if (i >= kMaxChannels) throw std::invalid_argument(where + ": channel " + std::to_string(i) + " out of range");
     if (state_->inputs[i].configured) throw std::invalid_argument(where + ": mapped twice");
     const Database& db = decoders_[m.bus].database();
     const Message* msg = db.find(m.message);
@@ -203,9 +185,11 @@ SignalSupervisor::SignalSupervisor(const CanConfig& config)
   if (config_.tie_rod.enabled) {
     if (config_.tie_rod.bus >= decoders_.size()) throw std::invalid_argument("can.tie_rod.bus: no such bus");
     tie_rod_.reset(new TieRodChannel(config_.tie_rod.channel));
-    for (Input in : {Input::tie_rod_force_fl, Input::tie_rod_force_fr}) {
-      auto& st = state_->inputs[static_cast<std::size_t>(in)];
-      if (st.configured) throw std::invalid_argument(std::string("can.signals.") + to_string(in) + ": also fed by can.tie_rod");
+    for (std::size_t in : config_.tie_rod.channels) {
+      if (in >= kMaxChannels) throw std::invalid_argument("can.tie_rod: channel " + std::to_string(in) + " out of range");
+      auto& st = state_->inputs[in];
+      const std::string name = in < config_.channel_names.size() ? config_.channel_names[in] : std::to_string(in);
+      if (st.configured) throw std::invalid_argument("can.signals." + name + ": also fed by can.tie_rod");
       st.configured = true, st.timeout_ns = config_.tie_rod.timeout_ns, st.bus = config_.tie_rod.bus;
     }
   }
@@ -282,7 +266,7 @@ void SignalSupervisor::on_frame(const Frame& f) noexcept {
       std::uint16_t faults = 0;
       if (flags & tie_rod_flag::saturated) faults |= quality::saturated | quality::invalid;
       if (flags & ~tie_rod_flag::saturated) faults |= quality::invalid;
-      const std::size_t input = static_cast<std::size_t>(w == 0 ? Input::tie_rod_force_fl : Input::tie_rod_force_fr);
+      const std::size_t input = config_.tie_rod.channels[static_cast<std::size_t>(w)];
       accept(input, s.force_n[static_cast<std::size_t>(w)], s.t_ns - config_.tie_rod.latency_ns, faults);
     }
   }
@@ -349,9 +333,10 @@ std::size_t SignalSupervisor::tick(std::int64_t now_ns, Frame* out, std::size_t 
 SupervisedSample SignalSupervisor::sample(std::int64_t now_ns) noexcept {
   SupervisedSample s;
   s.t_ns = now_ns;
-  for (std::size_t i = 1; i < kInputCount; ++i) {
+  for (std::size_t i = 0; i < kMaxChannels; ++i) {
     auto& st = state_->inputs[i];
-    if (!st.configured) continue;  // not mapped: NaN (wheel speeds) or 0, not supervised
+    if (!st.configured) continue;  // not mapped: 0, not supervised (the pipeline decides what that means)
+    s.mapped |= 1u << i;
     std::uint16_t q = st.latched;
     if (!st.has_value) {
       q |= quality::never_received | quality::stale;
@@ -371,7 +356,7 @@ SupervisedSample SignalSupervisor::sample(std::int64_t now_ns) noexcept {
       q |= quality::bus_off;
     }
     s.quality[i] = q;
-    value_of(s, static_cast<Input>(i)) = st.has_value ? st.value : 0.0;
+    s.value[i] = st.has_value ? st.value : 0.0;
     if (q) s.stale_signals |= 1u << i;
   }
   return s;

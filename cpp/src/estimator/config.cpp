@@ -1,11 +1,11 @@
 #include "tyrefric/estimator/config.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
-#include <sys/stat.h>
 
-#include "can/can_config.hpp"
 #include "config/table_reader.hpp"
 #include "estimator/config_reader.hpp"
 #include "estimator/monitors/config_reader.hpp"
@@ -282,55 +282,20 @@ TuningConfig read_tuning(TableReader r) {
   return t;
 }
 
-std::string installed_dbc_directory() {
-#ifdef TYREFRIC_INSTALL_DATADIR
-  return std::string(TYREFRIC_INSTALL_DATADIR) + "/dbc";
-#else
-  return "dbc";
-#endif
-}
-
-bool is_directory(const std::string& p) {
-  struct stat st {};
-  return ::stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-}
-
-// [can] through the CAN area's parser, with the chain sensitivities of this file's sensors;
-// then the cross-section checks only the whole file can make.
-can::CanConfig read_can(const toml::table& table, const EstimatorConfig& cfg, const std::string& dbc_directory) {
-  can::CanConfigContext ctx;
-  ctx.dbc_directory = dbc_directory.empty() ? installed_dbc_directory() : dbc_directory;
-  const double k = cfg.tie_rod.newton_per_volt();
-  ctx.tie_rod_sensitivity_n_per_v = {k, k};
-  can::CanConfig c = can::parse_can_config(table, ctx);
-  // An arm-angle input mapped from the ADC's volts must use the sensor calibration of
-  // [sensors.arm_angle] (one calibration, not two that can disagree).
-  const double rad_per_v = kDegToRad / cfg.arm_angle.differential_sensitivity_v_per_deg;
-  for (const auto& m : c.signals) {
-    if (m.input != can::Input::arm_angle_fl && m.input != can::Input::arm_angle_fr) continue;
-    const std::string key = std::string("can.signals.") + can::to_string(m.input);
-    const double gain = m.unit_factor * m.gain;  // rad per DBC unit
-    if (std::fabs(gain - rad_per_v) > 1e-6 * rad_per_v) {
-      throw ConfigError(key + ".gain", "expected " + std::to_string(rad_per_v / m.unit_factor) +
-                                           " rad per DBC unit ((pi/180) / sensors.arm_angle.differential_sensitivity_v_per_deg), got " +
-                                           std::to_string(m.gain));
-    }
-    const double bias = -cfg.arm_angle.zero_offset_v * rad_per_v;
-    if (std::fabs(m.bias - bias) > 1e-9 + 1e-6 * std::fabs(bias)) {
-      throw ConfigError(key + ".bias", "expected " + std::to_string(bias) +
-                                           " rad (-sensors.arm_angle.zero_offset_v x gain), got " + std::to_string(m.bias));
-    }
-  }
-  return c;
-}
-
 }  // namespace
 
 namespace detail {
 
 toml::table read_config_document(const std::string& path) { return config::parse_file(path); }
 
-EstimatorConfig config_from_document(const toml::table& root, std::string source, const std::string& dbc_directory) {
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  if (in) text << in.rdbuf();
+  return text.str();
+}
+
+EstimatorConfig config_from_document(const toml::table& root, std::string source) {
   EstimatorConfig cfg;
   cfg.source = std::move(source);
   TableReader r(root, "");
@@ -360,12 +325,7 @@ EstimatorConfig config_from_document(const toml::table& root, std::string source
   cfg.tyre = read_tyre(r.table("tyre"));
   read_sensors(r.table("sensors"), cfg);
   cfg.estimator = read_tuning(r.table("estimator"));
-  if (r.has("can")) {
-    r.skip("can");
-    const toml::table* can = root["can"].as_table();
-    if (!can) r.fail("can", "expected a table, got " + config::describe(*root.get("can")));
-    cfg.can = read_can(*can, cfg, dbc_directory);
-  }
+  if (r.has("can")) r.skip("can");  // the pipeline's section (pipeline/config.hpp)
   r.finish();
   if (cfg.tyre.characteristic == CharacteristicKind::table) {
     // The table must cover every load the estimator accepts (beyond it the inversion would
@@ -398,18 +358,16 @@ tyre::TyreCharacteristic make_characteristic(const TyreConfig& tyre) {
                                                           : tyre::TyreCharacteristic::brush();
 }
 
-EstimatorConfig load_config(const std::string& path, const std::string& dbc_directory) {
-  std::string dbc = dbc_directory;
-  if (dbc.empty()) {
-    const auto slash = path.rfind('/');
-    const std::string local = (slash == std::string::npos ? std::string(".") : path.substr(0, slash)) + "/dbc";
-    if (is_directory(local)) dbc = local;
-  }
-  return detail::config_from_document(detail::read_config_document(path), path, dbc);
+EstimatorConfig load_config(const std::string& path) {
+  EstimatorConfig cfg = detail::config_from_document(detail::read_config_document(path), path);
+  cfg.document = detail::read_text(path);
+  return cfg;
 }
 
-EstimatorConfig load_config_string(std::string_view text, std::string_view source_name, const std::string& dbc_directory) {
-  return detail::config_from_document(config::parse_string(text, source_name), std::string(source_name), dbc_directory);
+EstimatorConfig load_config_string(std::string_view text, std::string_view source_name) {
+  EstimatorConfig cfg = detail::config_from_document(config::parse_string(text, source_name), std::string(source_name));
+  cfg.document = std::string(text);
+  return cfg;
 }
 
 std::string installed_default_config_path() {

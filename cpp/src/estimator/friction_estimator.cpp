@@ -37,20 +37,15 @@ void sanitize(double& v, std::uint32_t& flags) noexcept {
 }
 
 void sanitize(WheelState& w) noexcept {
-  for (double* v : {&w.fz, &w.fy, &w.mz_total, &w.mz_caster, &w.mz_vertical, &w.mz_pneumatic, &w.mz_tyre,
-                    &w.half_contact_length, &w.trail, &w.adhesion_fraction, &w.transition_point, &w.mu_used,
-                    &w.mu_potential_mz, &w.mu_potential_fy, &w.mu_potential_sample_std, &w.mu_potential,
-                    &w.mu_potential_std, &w.time_since_update, &w.mu_available, &w.caster, &w.kingpin,
-                    &w.tie_rod_lever_arm, &w.zero_slip_trail_learned}) {
-    sanitize(*v, w.flags);
-  }
+#define TYREFRIC_X(name, unit, can_signal, doc) sanitize(w.name, w.flags);
+  TYREFRIC_WHEEL_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
 }
 
 void sanitize(VehicleState& s) noexcept {
-  for (double* v : {&s.steering_angle, &s.vx, &s.vy, &s.sideslip_angle, &s.slip_angle_front, &s.slip_angle_rear,
-                    &s.fy_front, &s.fy_rear, &s.yaw_acceleration}) {
-    sanitize(*v, s.flags);
-  }
+#define TYREFRIC_X(name, unit, doc) sanitize(s.name, s.flags);
+  TYREFRIC_VEHICLE_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
 }
 
 monitors::SuiteParameters monitor_parameters(const EstimatorConfig& c) {
@@ -71,23 +66,13 @@ monitors::SuiteParameters monitor_parameters(const EstimatorConfig& c) {
 }  // namespace
 
 const char* to_string(Signal s) noexcept {
-  switch (s) {
-    case Signal::t: return "t";
-    case Signal::steering_wheel_angle: return "steering_wheel_angle";
-    case Signal::ay: return "ay";
-    case Signal::yaw_rate: return "yaw_rate";
-    case Signal::vx_sensor: return "vx_sensor";
-    case Signal::vy_sensor: return "vy_sensor";
-    case Signal::tie_rod_force_fl: return "tie_rod_force_fl";
-    case Signal::tie_rod_force_fr: return "tie_rod_force_fr";
-    case Signal::arm_angle_fl: return "arm_angle_fl";
-    case Signal::arm_angle_fr: return "arm_angle_fr";
-    case Signal::wheel_speed_fl: return "wheel_speed_fl";
-    case Signal::wheel_speed_fr: return "wheel_speed_fr";
-    case Signal::wheel_speed_rl: return "wheel_speed_rl";
-    case Signal::wheel_speed_rr: return "wheel_speed_rr";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {
+#define TYREFRIC_X(name, presence, unit, doc) #name,
+      TYREFRIC_INPUT_SIGNALS(TYREFRIC_X)
+#undef TYREFRIC_X
+  };
+  const auto i = static_cast<std::size_t>(s);
+  return i < kSignalCount ? kNames[i] : "unknown";
 }
 
 FrictionEstimator::FrictionEstimator(const EstimatorConfig& config)

@@ -3,16 +3,14 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "tyrefric/estimator/columns.hpp"
+
 namespace tyrefric::pipeline {
 namespace {
 
-static_assert(can::kInputCount == estimator::kSignalCount, "can::Input and estimator::Signal must match");
-static_assert(static_cast<int>(can::Input::wheel_speed_rr) == static_cast<int>(estimator::Signal::wheel_speed_rr) &&
-                  static_cast<int>(can::Input::tie_rod_force_fl) == static_cast<int>(estimator::Signal::tie_rod_force_fl) &&
-                  static_cast<int>(can::Input::arm_angle_fl) == static_cast<int>(estimator::Signal::arm_angle_fl),
-              "can::Input and estimator::Signal must have the same bit order");
+static_assert(estimator::kSignalCount <= can::kMaxChannels, "every estimator input needs a supervisor channel");
 
-const can::CanConfig& require_can(const estimator::EstimatorConfig& config) {
+const can::CanConfig& require_can(const PipelineConfig& config) {
   if (!config.can) {
     throw std::invalid_argument("can: the configuration " + config.source +
                                 " has no [can] section (which bus, message and signal feeds each input)");
@@ -24,26 +22,22 @@ const can::CanConfig& require_can(const estimator::EstimatorConfig& config) {
 
 estimator::SensorSample to_sensor_sample(const can::SupervisedSample& s) noexcept {
   estimator::SensorSample out;
-  out.t = static_cast<double>(s.t_ns) * 1e-9;
-  out.steering_wheel_angle = s.steering_wheel_angle;
-  out.ay = s.ay;
-  out.yaw_rate = s.yaw_rate;
-  out.vx_sensor = s.vx_sensor;
-  out.vy_sensor = s.vy_sensor;
-  out.tie_rod_force_fl = s.tie_rod_force_fl;
-  out.tie_rod_force_fr = s.tie_rod_force_fr;
-  out.arm_angle_fl = s.arm_angle_fl;
-  out.arm_angle_fr = s.arm_angle_fr;
-  out.wheel_speed_fl = s.wheel_speed_fl;
-  out.wheel_speed_fr = s.wheel_speed_fr;
-  out.wheel_speed_rl = s.wheel_speed_rl;
-  out.wheel_speed_rr = s.wheel_speed_rr;
+  for (const auto& in : estimator::kInputSignals) {
+    const std::size_t i = channel(in.signal);
+    if (in.signal == estimator::Signal::t) {
+      out.t = static_cast<double>(s.t_ns) * 1e-9;
+    } else if ((s.mapped >> i) & 1u) {
+      out.*in.member = s.value[i];
+    } else if (in.presence == estimator::Presence::required) {
+      out.*in.member = 0.0;
+    }  // else: the optional input's default, NaN = not available
+    out.age_s[i] = static_cast<double>(s.age_ns[i]) * 1e-9;
+  }
   out.stale_signals = s.stale_signals;
-  for (std::size_t i = 0; i < can::kInputCount; ++i) out.age_s[i] = static_cast<double>(s.age_ns[i]) * 1e-9;
   return out;
 }
 
-CanEstimatorPipeline::CanEstimatorPipeline(const estimator::EstimatorConfig& config)
+CanEstimatorPipeline::CanEstimatorPipeline(const PipelineConfig& config)
     : supervisor_(require_can(config)), estimator_(config) {
   const double rate = config.can->estimator_rate_hz;
   if (!(rate >= 1.0 && rate <= 10000.0)) {
@@ -91,7 +85,7 @@ void CanEstimatorPipeline::tick(std::int64_t t_ns) noexcept {
   if (stale != 0) ++counters_.stale_samples;
   if (stale != 0 && previous_stale_ == 0) ++counters_.stale_periods;
   const std::uint32_t onsets = stale & ~previous_stale_;
-  for (std::size_t i = 0; i < can::kInputCount; ++i) {
+  for (std::size_t i = 0; i < estimator::kSignalCount; ++i) {
     if (onsets & (1u << i)) ++counters_.stale_onsets[i];
   }
   previous_stale_ = stale;

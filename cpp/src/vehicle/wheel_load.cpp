@@ -36,6 +36,15 @@ WheelLoad WheelLoadTable::load(double arm_angle) const noexcept {
 }
 
 double WheelLoadTable::arm_angle(double fz) const noexcept {
+  // Beyond the table the arm keeps the table's edge slope (a real sensor keeps turning; the
+  // estimator flags such loads as outside the calibrated range).
+  const std::size_t n = loads_.size();
+  if (fz < loads_.front()) {
+    return arm_angles_[0] + (fz - loads_[0]) * (arm_angles_[1] - arm_angles_[0]) / (loads_[1] - loads_[0]);
+  }
+  if (fz > loads_.back()) {
+    return arm_angles_[n - 1] + (fz - loads_[n - 1]) * (arm_angles_[n - 1] - arm_angles_[n - 2]) / (loads_[n - 1] - loads_[n - 2]);
+  }
   return detail::interpolate(loads_, arm_angles_, fz).value;
 }
 

@@ -25,7 +25,7 @@ from tyrefric.calibration._io import (
 
 # Module names under tyrefric.calibration, in the order the CLI lists them.
 WORKFLOW_MODULES = (
-    "tierod",
+    "tie_rod",
     "arm_angle",
     "wheel_load",
     "contact_length",

@@ -166,7 +166,7 @@ def read_record(path: PathLike) -> Record:
         try:
             frame = pd.read_parquet(path)
         except ImportError as err:
-            raise CalibrationDataError(name, f"reading Parquet needs pyarrow (pip install 'tyrefric[parquet]'): {err}")
+            raise CalibrationDataError(name, f"reading Parquet needs pyarrow (pip install 'tyrefric[parquet]'): {err}") from None
     else:
         try:
             frame = pd.read_csv(path, comment="#", skipinitialspace=True)
@@ -181,17 +181,13 @@ def read_record(path: PathLike) -> Record:
 # ---------------------------------------------------------------- config copy
 
 
-def read_config_value(config_path: PathLike, path: KeyPath, default: Any = None) -> Any:
-    """A value from a TOML config (``default`` if the key is absent)."""
-    import tomlkit
+def validated_config(config_path: PathLike):
+    """The ``--config`` as the estimator's loader validates it (``tyrefric.load_config``): a
+    workflow reads what it needs from this object (SI, ``to_dict()``), never raw TOML with
+    defaults of its own, and a broken config fails here, naming the key."""
+    from tyrefric.config import load_config
 
-    document = tomlkit.parse(pathlib.Path(config_path).read_text(encoding="utf-8"))
-    node: Any = document
-    for key in path:
-        if not hasattr(node, "get") or key not in node:
-            return default
-        node = node[key]
-    return node.unwrap() if hasattr(node, "unwrap") else node
+    return load_config(config_path)
 
 
 def _to_toml_value(value: Any) -> Any:

@@ -26,8 +26,8 @@ from tyrefric.calibration._io import (
     as_record,
     finish_command,
     new_figure,
-    read_config_value,
     read_record,
+    validated_config,
 )
 
 NAME = "arm-angle"
@@ -148,17 +148,18 @@ def can_mapping_parameters(config_path, sensitivity_v_per_deg: float, zero_offse
     (the loader rejects a [can.signals.arm_angle_*] gain or bias that disagrees): entries for
     each arm-angle signal the config maps, gain [rad/V] = (pi/180)/sensitivity, bias = -zero*gain."""
     gain = np.deg2rad(1.0) / sensitivity_v_per_deg
+    mapped = validated_config(config_path).can_signals()
     out = {}
     for wheel in ("fl", "fr"):
         signal = ("can", "signals", f"arm_angle_{wheel}")
-        if read_config_value(config_path, signal) is not None:
+        if f"arm_angle_{wheel}" in mapped:
             out[signal + ("gain",)] = float(gain)
             out[signal + ("bias",)] = float(-zero_offset_v * gain)
     return out
 
 
 def _run(args: argparse.Namespace) -> int:
-    range_deg = read_config_value(args.config, RANGE_KEY, list(RANGE_DEG))
+    range_deg = list(np.degrees(validated_config(args.config).to_dict()["sensors"]["arm_angle"]["range"]))
     result = calibrate(read_record(args.data), range_deg=range_deg)
     result.parameters.update(can_mapping_parameters(args.config, result.parameters[SENSITIVITY_KEY],
                                                     result.parameters[ZERO_KEY]))

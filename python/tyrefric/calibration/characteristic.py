@@ -244,22 +244,20 @@ def config_tables(result: CharacteristicCalibration):
     return table
 
 
-def from_config(section) -> tc.Characteristic:
-    """A Characteristic from a parsed ``[tyre.characteristic]`` mapping (tomllib/tomlkit)."""
-    kind = section.get("kind", "brush")
-    if kind == "brush":
+def from_config(config) -> tc.Characteristic:
+    """The characteristic a configuration's ``[tyre.characteristic]`` gives, as the estimator's
+    loader validated it (``config``: what :func:`tyrefric.load_config` returns, or a path)."""
+    from tyrefric.calibration._io import validated_config
+    from tyrefric.config import EstimatorConfig
+
+    cfg = config if isinstance(config, EstimatorConfig) else validated_config(config)
+    tyre = cfg.to_dict()["tyre"]
+    if tyre["characteristic"] == "brush":
         return tc.brush()
-    if kind != "table":
-        raise ValueError(f"tyre.characteristic.kind = {kind!r}: expected 'brush' or 'table'")
-    curves = []
-    for i, entry in enumerate(section.get("curve", [])):
-        for key in ("fz_n", "mu", "fy_sign", "utilisation", "apparent_trail_m"):
-            if key not in entry:
-                raise ValueError(f"tyre.characteristic.curve[{i}]: missing key '{key}'")
-        curves.append(tc.Curve(float(entry["fz_n"]), float(entry["mu"]), int(entry["fy_sign"]),
-                               np.asarray(entry["utilisation"], dtype=float),
-                               np.asarray(entry["apparent_trail_m"], dtype=float)))
-    return tc.table(curves, name="tyre.characteristic", min_slope=float(section.get("min_slope_m", 1e-4)))
+    t = tyre["characteristic_table"]
+    curves = [tc.Curve(float(c["load"]), float(c["mu"]), int(c["fy_sign"]), np.asarray(c["utilisation"], dtype=float),
+                       np.asarray(c["apparent_trail"], dtype=float)) for c in t["curves"]]
+    return tc.table(curves, name="tyre.characteristic", min_slope=float(t["min_slope"]))
 
 
 def plot(result: CharacteristicCalibration, path: str) -> None:

@@ -26,8 +26,8 @@ from tyrefric.calibration._io import (
     as_record,
     finish_command,
     new_figure,
-    read_config_value,
     read_record,
+    validated_config,
 )
 
 NAME = "lever-arm"
@@ -180,9 +180,9 @@ def _range(values: Optional[List[float]]) -> Optional[Tuple[float, float]]:
 def _run(args: argparse.Namespace) -> int:
     arm_range = _range(args.arm_range_deg)
     if arm_range is None:
-        table = read_config_value(args.config, WHEEL_LOAD_ARM_KEY)
-        if table:
-            arm_range = (min(table), max(table))  # the suspension travel the wheel-load table uses
+        table = np.degrees(validated_config(args.config).to_dict()["sensors"]["wheel_load"]["arm_angles"])
+        if table.size:
+            arm_range = (float(table.min()), float(table.max()))  # the suspension travel the wheel-load table uses
     result = calibrate(read_record(args.data), steering_range_deg=_range(args.steering_range_deg),
                        arm_range_deg=arm_range, smoothness_tolerance_m=args.smoothness_tolerance_mm * 1e-3)
     return finish_command(args, result, plot)

@@ -30,8 +30,8 @@ from tyrefric.calibration._io import (
     as_record,
     finish_command,
     new_figure,
-    read_config_value,
     read_record,
+    validated_config,
 )
 
 NAME = "wheel-load"
@@ -226,10 +226,11 @@ def plot(result: WheelLoadCalibration, path: str) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    sensor = validated_config(args.config).to_dict()["sensors"]["arm_angle"]
     result = calibrate(
         read_record(args.data),
-        sensor_sensitivity_v_per_deg=read_config_value(args.config, SENSOR_SENSITIVITY_KEY),
-        sensor_zero_v=read_config_value(args.config, SENSOR_ZERO_KEY, 0.0),
+        sensor_sensitivity_v_per_deg=sensor["differential_sensitivity_v_per_deg"],
+        sensor_zero_v=sensor["zero_offset_v"],
         load_tolerance_kg=args.load_tolerance_kg, saturation_ratio=args.saturation_ratio,
     )
     return finish_command(args, result, plot)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import pathlib
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -38,27 +38,23 @@ _FROM_UNIT: Dict[str, Callable[[np.ndarray], np.ndarray]] = {
 }
 
 
-def xor_checksum(payload: bytearray) -> int:
-    """Vehicle bus: byte 7 = XOR of bytes 0..6 (vehicle_esc.dbc comment)."""
-    value = 0
-    for b in payload[:7]:
-        value ^= b
-    return value
+def checksum(kind: str, payload: bytes, byte: int) -> int:
+    """The checksum byte ``byte`` of ``payload`` must carry: the supervisor's own C++ function
+    (``tyrefric::can::compute_checksum``), so the writer and the checker cannot disagree."""
+    from tyrefric import _core
+
+    return int(_core.can.compute_checksum(kind, bytes(payload), int(byte)))
 
 
-def crc8_sae_j1850(data: bytes) -> int:
-    """CRC-8/SAE-J1850: poly 0x1D, init 0xFF, final XOR 0xFF (check value 0x4B for "123456789")."""
-    crc = 0xFF
-    for b in data:
-        crc ^= b
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-    return crc ^ 0xFF
-
-
-def crc8_j1850(payload: bytearray) -> int:
-    """Arm-angle node: byte 7 = CRC-8/SAE-J1850 over bytes 0..6 (arm_angle_adc.dbc comment)."""
-    return crc8_sae_j1850(bytes(payload[:7]))
+def message_checksums(can_signals: Mapping[str, Mapping[str, Any]]) -> Dict[str, Tuple[str, str]]:
+    """message -> (checksum signal, checksum kind), from the validated ``[can.signals]``
+    mapping (``PipelineConfig.can_signals()``): which message carries which checksum is
+    declared once, in the estimator's configuration."""
+    out: Dict[str, Tuple[str, str]] = {}
+    for mapping in can_signals.values():
+        if mapping["checksum"]:
+            out[mapping["message"]] = (mapping["checksum"], mapping["checksum_kind"])
+    return out
 
 
 @dataclass
@@ -69,7 +65,7 @@ class MessagePlan:
     signals: Dict[str, str] = field(default_factory=dict)          # DBC signal -> channel column
     constants: Dict[str, float] = field(default_factory=dict)      # DBC signal -> fixed value
     counter: Optional[str] = None                                   # rolling counter signal
-    checksum: Optional[Callable[[bytearray], int]] = None           # fills byte 7
+    checksum: Optional[Tuple[str, str]] = None                      # (checksum signal, kind), see message_checksums
     period_s: Optional[float] = None                                # default: the DBC cycle time
     offset_s: float = 0.0                                           # first frame after t = 0
 
@@ -150,6 +146,14 @@ def build_bus(plan: BusPlan, channels: Dict[str, Channel], truth_t: np.ndarray, 
             values[column] = ch.from_raw(_FROM_UNIT[sig.unit or ""](carried))
         payloads = []
         names = [s.name for s in msg.signals]
+        checksum_byte = -1
+        if mp.checksum is not None:
+            cs = msg.get_signal_by_name(mp.checksum[0])
+            # A whole byte, as the supervisor requires (Intel: start bit 8k; Motorola: 8k + 7).
+            aligned = cs.start % 8 == (0 if cs.byte_order == "little_endian" else 7)
+            if cs.length != 8 or not aligned:
+                raise ValueError(f"bus {plan.name}: {mp.message}.{cs.name}: expected an 8-bit signal on a byte boundary")
+            checksum_byte = cs.start // 8
         for i in range(n):
             data = {s: 0 for s in names}
             data.update(mp.constants)
@@ -160,7 +164,7 @@ def build_bus(plan: BusPlan, channels: Dict[str, Channel], truth_t: np.ndarray, 
                 data[mp.counter] = i % (1 << c.length)
             payload = bytearray(msg.encode(data, scaling=True, strict=False))
             if mp.checksum is not None:
-                payload[7] = mp.checksum(payload)
+                payload[checksum_byte] = checksum(mp.checksum[1], payload, checksum_byte)
             payloads.append(bytes(payload))
         streams.append(MessageStream(msg.frame_id, arrival, payloads, values, msg.is_extended_frame))
     for ft in plan.frame_transforms:

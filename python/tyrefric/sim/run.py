@@ -16,7 +16,7 @@ from tyrefric.sim.config import SimConfig, load_sim_config
 from tyrefric.sim.scenarios import SCENARIOS, Scenario
 from tyrefric.sim.steering import SteeringGeometryForward, arm_angle_from_wheel_load, reset_baseline
 from tyrefric.sim.truth_tyre import make_truth_tyre
-from tyrefric.sim.vehicle import GRAVITY, WHEELS, VehicleParameters, simulate_vehicle
+from tyrefric.sim.vehicle import GRAVITY, WHEELS, SimulatedCar, simulate_vehicle
 
 #: Sensor-level DataFrame columns (METHOD.md section 1), in order.
 SENSOR_COLUMNS = ("t", "steering_wheel_angle", "ay", "yaw_rate", "vx_sensor", "vy_sensor",
@@ -48,11 +48,11 @@ class SimResult:
         return paths
 
 
-def _tie_rod_volts_per_newton(sensor_cfg: dict) -> float:
-    tr = sensor_cfg["tie_rod"]
-    if "sensitivity_n_per_v" in tr:
-        return 1.0 / float(tr["sensitivity_n_per_v"])
-    return float(tr["load_washer_sensitivity_pc_per_n"]) / float(tr["amplifier_scale_pc_per_v"])
+def _validated(config: SimConfig):
+    """The estimator configuration the simulated car uses, as validated by the C++ loader."""
+    from tyrefric.config import load_config
+
+    return load_config(config.vehicle_config_path)
 
 
 def _arm_volts(vehicle_config: dict) -> Tuple[float, float]:
@@ -73,7 +73,6 @@ def _arm_volts(vehicle_config: dict) -> Tuple[float, float]:
 def build_channels(config: SimConfig, tie_rod_baseline: Tuple[float, float]) -> Dict[str, sn.Channel]:
     """Every transmitted signal with its imperfections (values from the simulation config)."""
     s = config.sensors
-    vcfg = config.vehicle["sensors"]
     ch: Dict[str, sn.Channel] = {}
 
     def add(column, physical=(), raw=(), to_raw=None, from_raw=None, hold=False):
@@ -98,9 +97,11 @@ def build_channels(config: SimConfig, tie_rod_baseline: Tuple[float, float]) -> 
     add("optical_angle")
 
     tr = s["tie_rod"]
-    v_per_n = _tie_rod_volts_per_newton(vcfg)
-    bits = int(vcfg["tie_rod"].get("adc_bits", 16))
-    full_scale = float(vcfg["tie_rod"].get("amplifier_output_range_v", 10.0))
+    # The chain and the ADC of the validated sensors.tie_rod (TieRodSensorConfig::newton_per_volt).
+    tie_rod = _validated(config).to_dict()["sensors"]["tie_rod"]
+    v_per_n = 1.0 / float(tie_rod["newton_per_volt"])
+    bits = int(tie_rod["adc_bits"])
+    full_scale = float(tie_rod["amplifier_output_range_v"])
     for w, baseline in zip(("fl", "fr"), tie_rod_baseline):
         add(f"tie_rod_force_{w}",
             [sn.ChargeAmplifierReset(tr["reset_times_s"], baseline, tr["drift_n_per_s"],
@@ -123,17 +124,18 @@ def build_channels(config: SimConfig, tie_rod_baseline: Tuple[float, float]) -> 
 def bus_plans(config: SimConfig) -> List[busmod.BusPlan]:
     """Which DBC message carries which channel on each bus (layouts from the bundled DBCs)."""
     b = config.buses
-    xor, crc = busmod.xor_checksum, busmod.crc8_j1850
+    # Which message carries which checksum: the [can.signals] of the validated configuration.
+    sums = busmod.message_checksums(_validated(config).can_signals())
     return [
         busmod.BusPlan("vehicle", b["vehicle"].dbc, b["vehicle"].interface, b["vehicle"].latency_s, [
             busmod.MessagePlan("SAS_SteeringWheel", {"SteeringWheelAngle": "steering_wheel_angle",
                                                      "SteeringWheelSpeed": "steering_wheel_speed"},
-                               counter="SAS_Counter", checksum=xor),
+                               counter="SAS_Counter", checksum=sums.get("SAS_SteeringWheel")),
             busmod.MessagePlan("ESC_Dynamics", {"LateralAcceleration": "ay", "YawRate": "yaw_rate",
                                                 "LongitudinalAcceleration": "ax"},
-                               counter="DYN_Counter", checksum=xor, offset_s=0.002),
+                               counter="DYN_Counter", checksum=sums.get("ESC_Dynamics"), offset_s=0.002),
             busmod.MessagePlan("ESC_WheelSpeeds", {f"WheelSpeed_{w.upper()}": f"wheel_speed_{w}" for w in WHEELS},
-                               counter="WS_Counter", checksum=xor, offset_s=0.004),
+                               counter="WS_Counter", checksum=sums.get("ESC_WheelSpeeds"), offset_s=0.004),
         ]),
         busmod.BusPlan("optical", b["optical"].dbc, b["optical"].interface, b["optical"].latency_s, [
             busmod.MessagePlan("S350_Velocity", {"Vel_X": "vx_sensor", "Vel_Y": "vy_sensor", "Vel": "optical_speed",
@@ -154,12 +156,12 @@ def bus_plans(config: SimConfig) -> List[busmod.BusPlan]:
         ], one_shot=[(0.0, "NMT_Command", {"NMT_CommandSpecifier": 1, "NMT_NodeId": 1})]),
         busmod.BusPlan("arm_angle", b["arm_angle"].dbc, b["arm_angle"].interface, b["arm_angle"].latency_s, [
             busmod.MessagePlan("ArmAngle_ADC", {"ArmAngle_Udiff_FL": "arm_angle_fl", "ArmAngle_Udiff_FR": "arm_angle_fr"},
-                               counter="ADC_Counter", checksum=crc, offset_s=0.0015),
+                               counter="ADC_Counter", checksum=sums.get("ArmAngle_ADC"), offset_s=0.0015),
         ]),
     ]
 
 
-def truth_signals(rec: Dict[str, np.ndarray], tyre, geometry: SteeringGeometryForward, params: VehicleParameters,
+def truth_signals(rec: Dict[str, np.ndarray], tyre, geometry: SteeringGeometryForward, params: SimulatedCar,
                   vehicle_config: dict) -> Dict[str, np.ndarray]:
     """Truth on the integration grid: vehicle states, per-wheel tyre quantities, tie rods, arm angles."""
     out: Dict[str, np.ndarray] = {k: rec[k] for k in ("t", "x", "y", "yaw", "vx", "vy", "yaw_rate", "ax", "ay", "delta")}
@@ -222,7 +224,7 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
         config = dataclasses.replace(config, truth_tyre=dataclasses.replace(config.truth_tyre, model=tyre_model))
     duration = float(duration_s if duration_s is not None else scenario.duration_s)
     rng = np.random.default_rng(scenario.seed if seed is None else seed)
-    params = VehicleParameters.from_config(config.vehicle)
+    params = SimulatedCar.from_config(config.vehicle)
     tyre = make_truth_tyre(config, config.vehicle)
     geometry = geometry or SteeringGeometryForward(config.vehicle_config_path)
 
@@ -241,7 +243,7 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
 
     plans = bus_plans(config)
     names = [p.name for p in plans]
-    for bus, extra in (frame_transforms or {}).items():
+    for bus in (frame_transforms or {}):
         if bus not in names:
             raise ValueError(f"frame_transforms: unknown bus {bus!r}; expected one of {names}")
     frames: Dict[str, Tuple[str, List[busmod.MessageStream]]] = {}

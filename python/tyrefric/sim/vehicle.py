@@ -30,7 +30,10 @@ WHEELS = ("fl", "fr", "rl", "rr")
 
 
 @dataclass(frozen=True)
-class VehicleParameters:
+class SimulatedCar:
+    """The simulated car's rigid-body and steering parameters (SI), read from the estimator
+    config it drives; not the C++ vehicle::VehicleParameters the estimator uses."""
+
     mass: float             # [kg]
     yaw_inertia: float      # [kg m^2]
     cg_to_front: float      # l_F [m]
@@ -46,7 +49,7 @@ class VehicleParameters:
         return self.cg_to_front + self.cg_to_rear
 
     @classmethod
-    def from_config(cls, vehicle_config: dict) -> "VehicleParameters":
+    def from_config(cls, vehicle_config: dict) -> "SimulatedCar":
         v = vehicle_config["vehicle"]
         return cls(mass=v["mass_kg"], yaw_inertia=v["yaw_inertia_kgm2"], cg_to_front=v["cg_to_front_axle_m"],
                    cg_to_rear=v["cg_to_rear_axle_m"], cg_height=v["cg_height_m"], track=v["track_width_m"],
@@ -77,7 +80,7 @@ class SteerRamp:
     rate_rad_s: float
 
 
-def simulate_vehicle(params: VehicleParameters, resistance, driver, tyre, surface, path: CirclePath,
+def simulate_vehicle(params: SimulatedCar, resistance, driver, tyre, surface, path: CirclePath,
                      speed0: float, duration_s: float, step_s: float, preroll_s: float,
                      ramp: Optional[SteerRamp] = None,
                      progress: Optional[Callable[[float], None]] = None) -> Dict[str, np.ndarray]:

@@ -7,8 +7,11 @@
 
 #include "can/can_config.hpp"
 #include "tyrefric/can/signal_supervisor.hpp"
+#include "tyrefric/estimator/columns.hpp"
+#include "tyrefric/pipeline/config.hpp"
 
 using namespace tyrefric::can;
+using In = tyrefric::estimator::Signal;  // the estimator input a channel carries
 
 namespace {
 
@@ -25,12 +28,12 @@ bus_off_holdoff_s = 0.5
 dbc = "vehicle_esc.dbc"
 interface = "can0"
 
-[buses.tierod]
+[buses.tie_rod]
 dbc = ["bk5150_canopen.dbc", "arm_angle_adc.dbc"]
 interface = "can2"
 
 [tie_rod]
-bus = "tierod"
+bus = "tie_rod"
 node_id = 1
 sync_rate_hz = 500.0
 timeout_s = 0.01
@@ -52,7 +55,7 @@ signal = "LateralAcceleration"
 timeout_s = 0.05
 
 [signals.arm_angle_fl]
-bus = "tierod"
+bus = "tie_rod"
 message = "ArmAngle_ADC"
 signal = "ArmAngle_Udiff_FL"
 gain = 0.5
@@ -61,10 +64,15 @@ checksum = "ADC_Checksum"
 checksum_kind = "crc8_sae_j1850"
 )";
 
+// The channels of these tests are the estimator's inputs, as the pipeline names them.
+constexpr std::size_t ch(In s) { return static_cast<std::size_t>(s); }
+
 CanConfig parse(const std::string& text, std::array<double, 2> sensitivity = {{1000.0, 1000.0}}) {
   const auto table = tyrefric::config::parse_string(text, "test.toml");
   CanConfigContext ctx;
   ctx.dbc_directory = kDbcDir;
+  for (const auto& in : tyrefric::estimator::kInputSignals) ctx.channel_names.emplace_back(in.signal == In::t ? "" : in.name);
+  ctx.tie_rod_channels = {ch(In::tie_rod_force_fl), ch(In::tie_rod_force_fr)};
   ctx.tie_rod_sensitivity_n_per_v = sensitivity;
   return parse_can_config(table, ctx);
 }
@@ -84,7 +92,7 @@ Frame esc_dynamics(std::int64_t t_ns, std::int16_t ay_raw, std::int16_t yaw_raw,
   f.id = 0x101;
   f.length = 8;
   f.t_ns = t_ns;
-  f.bus = 1;  // buses sorted by name: tierod = 0, vehicle = 1
+  f.bus = 1;  // buses sorted by name: tie_rod = 0, vehicle = 1
   f.data[0] = static_cast<std::uint8_t>(ay_raw & 0xFF), f.data[1] = static_cast<std::uint8_t>((ay_raw >> 8) & 0xFF);
   f.data[2] = static_cast<std::uint8_t>(yaw_raw & 0xFF), f.data[3] = static_cast<std::uint8_t>((yaw_raw >> 8) & 0xFF);
   f.data[6] = static_cast<std::uint8_t>(counter & 0xF);
@@ -105,7 +113,9 @@ TEST(Checksum, Xor8AndCrc8SaeJ1850) {
 }
 
 TEST(CanConfig, BundledCarConfigLoads) {
-  const CanConfig c = load_can_config(std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric/data/golf_mk5_variant.toml", kDbcDir);
+  const auto cfg = tyrefric::pipeline::load_config(std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric/data/golf_mk5_variant.toml", kDbcDir);
+  ASSERT_TRUE(cfg.can.has_value());
+  const CanConfig& c = *cfg.can;
   EXPECT_EQ(c.buses.size(), 3u);
   EXPECT_EQ(c.signals.size(), 11u);
   EXPECT_TRUE(c.tie_rod.enabled);
@@ -114,7 +124,7 @@ TEST(CanConfig, BundledCarConfigLoads) {
   SignalSupervisor sup(c);
   const auto ids = sup.needed_ids();
   ASSERT_EQ(ids.size(), 3u);
-  // Bus indices follow the sorted names: optical, tierod, vehicle.
+  // Bus indices follow the sorted names: optical, tie_rod, vehicle.
   EXPECT_EQ(sup.bus_index("optical"), 0);
   EXPECT_EQ(sup.bus_index("can2"), 1);
   EXPECT_EQ(sup.bus_index("vehicle"), 2);
@@ -128,25 +138,26 @@ TEST(SignalSupervisor, ValuesInSiWithAgeAndLatency) {
   // yaw raw 1000 -> 10 deg/s -> 10*pi/180 rad/s; ay raw -2500 -> -2.5 m/s^2.
   sup.on_frame(esc_dynamics(100 * kMs, -2500, 1000, 0));
   const SupervisedSample s = sup.sample(110 * kMs);
-  EXPECT_NEAR(s.yaw_rate, 10.0 * M_PI / 180.0, 1e-12);
-  EXPECT_DOUBLE_EQ(s.ay, -2.5);
-  EXPECT_EQ(s.age_ns[static_cast<std::size_t>(Input::yaw_rate)], 15 * kMs);  // 10 ms + 5 ms latency
-  EXPECT_EQ(s.age_ns[static_cast<std::size_t>(Input::ay)], 10 * kMs);
-  EXPECT_EQ(s.quality[static_cast<std::size_t>(Input::yaw_rate)], 0);
-  // Unmapped inputs: wheel speeds NaN and not supervised; mapped-but-silent ones flagged.
-  EXPECT_TRUE(std::isnan(s.wheel_speed_fl));
-  EXPECT_EQ(s.quality[static_cast<std::size_t>(Input::wheel_speed_fl)], 0);
-  EXPECT_EQ(s.quality[static_cast<std::size_t>(Input::arm_angle_fl)], quality::never_received | quality::stale);
-  const std::uint32_t expected_stale = (1u << static_cast<unsigned>(Input::arm_angle_fl)) |
-                                       (1u << static_cast<unsigned>(Input::tie_rod_force_fl)) |
-                                       (1u << static_cast<unsigned>(Input::tie_rod_force_fr));
+  EXPECT_NEAR(s.value[ch(In::yaw_rate)], 10.0 * M_PI / 180.0, 1e-12);
+  EXPECT_DOUBLE_EQ(s.value[ch(In::ay)], -2.5);
+  EXPECT_EQ(s.age_ns[ch(In::yaw_rate)], 15 * kMs);  // 10 ms + 5 ms latency
+  EXPECT_EQ(s.age_ns[ch(In::ay)], 10 * kMs);
+  EXPECT_EQ(s.quality[ch(In::yaw_rate)], 0);
+  // Unmapped channels: not supervised, not marked mapped; mapped-but-silent ones flagged.
+  EXPECT_FALSE(s.mapped & (1u << ch(In::wheel_speed_fl)));
+  EXPECT_TRUE(s.mapped & (1u << ch(In::arm_angle_fl)));
+  EXPECT_EQ(s.quality[ch(In::wheel_speed_fl)], 0);
+  EXPECT_EQ(s.quality[ch(In::arm_angle_fl)], quality::never_received | quality::stale);
+  const std::uint32_t expected_stale = (1u << ch(In::arm_angle_fl)) |
+                                       (1u << ch(In::tie_rod_force_fl)) |
+                                       (1u << ch(In::tie_rod_force_fr));
   EXPECT_EQ(s.stale_signals, expected_stale);
 }
 
 TEST(SignalSupervisor, StaleWithHysteresis) {
   SignalSupervisor sup(parse(kConfig));
   sup.on_frame(esc_dynamics(0, 0, 100, 0));
-  const auto yaw = static_cast<std::size_t>(Input::yaw_rate);
+  const auto yaw = ch(In::yaw_rate);
   EXPECT_EQ(sup.sample(40 * kMs).quality[yaw], 0);                // age 45 ms < 50 ms
   EXPECT_EQ(sup.sample(60 * kMs).quality[yaw], quality::stale);   // age 65 ms
   sup.on_frame(esc_dynamics(61 * kMs, 0, 100, 1));
@@ -159,12 +170,12 @@ TEST(SignalSupervisor, StaleWithHysteresis) {
 
 TEST(SignalSupervisor, ChecksumFailureKeepsOldValueAndCounterGap) {
   SignalSupervisor sup(parse(kConfig));
-  const auto yaw = static_cast<std::size_t>(Input::yaw_rate);
+  const auto yaw = ch(In::yaw_rate);
   sup.on_frame(esc_dynamics(0, 0, 100, 0));
   sup.on_frame(esc_dynamics(10 * kMs, 0, 500, 1, false));
   SupervisedSample s = sup.sample(11 * kMs);
   EXPECT_EQ(s.quality[yaw], quality::checksum_failure);
-  EXPECT_NEAR(s.yaw_rate, 1.0 * M_PI / 180.0, 1e-12);  // the value of the good frame
+  EXPECT_NEAR(s.value[ch(In::yaw_rate)], 1.0 * M_PI / 180.0, 1e-12);  // the value of the good frame
   EXPECT_EQ(s.age_ns[yaw], 16 * kMs);
   EXPECT_EQ(sup.counters().checksum_failures, 1u);
   // Counter 0 -> 5 (the bad frame's counter was not taken): a gap.
@@ -183,13 +194,13 @@ TEST(SignalSupervisor, SaturationAtDbcLimits) {
   SignalSupervisor sup(parse(kConfig));
   sup.on_frame(esc_dynamics(0, 32767, 0, 0));  // ay raw max = 32.767 = DBC maximum
   const SupervisedSample s = sup.sample(1 * kMs);
-  EXPECT_EQ(s.quality[static_cast<std::size_t>(Input::ay)], quality::saturated);
-  EXPECT_DOUBLE_EQ(s.ay, 32.767);
+  EXPECT_EQ(s.quality[ch(In::ay)], quality::saturated);
+  EXPECT_DOUBLE_EQ(s.value[ch(In::ay)], 32.767);
 }
 
 TEST(SignalSupervisor, KernelDropAndBusOffWindows) {
   SignalSupervisor sup(parse(kConfig));
-  const auto yaw = static_cast<std::size_t>(Input::yaw_rate);
+  const auto yaw = ch(In::yaw_rate);
   for (int c = 0; c < 4; ++c) sup.on_frame(esc_dynamics(c * kMs, 0, 0, c));
   sup.on_kernel_drops(1, 3, 4 * kMs);
   EXPECT_TRUE(sup.sample(5 * kMs).quality[yaw] & quality::kernel_drop);
@@ -223,8 +234,8 @@ TEST(SignalSupervisor, ArmAngleGainBiasAndCrc) {
   f.data[7] = compute_checksum(ChecksumKind::crc8_sae_j1850, f.data.data(), 8, 7);
   sup.on_frame(f);
   const SupervisedSample s = sup.sample(6 * kMs);
-  EXPECT_DOUBLE_EQ(s.arm_angle_fl, 1.0 * 0.5 + 0.01);
-  EXPECT_EQ(s.quality[static_cast<std::size_t>(Input::arm_angle_fl)], 0);
+  EXPECT_DOUBLE_EQ(s.value[ch(In::arm_angle_fl)], 1.0 * 0.5 + 0.01);
+  EXPECT_EQ(s.quality[ch(In::arm_angle_fl)], 0);
 }
 
 TEST(SignalSupervisor, TieRodForcesThroughCanOpen) {
@@ -245,10 +256,10 @@ TEST(SignalSupervisor, TieRodForcesThroughCanOpen) {
   pdo.data[2] = 0x00, pdo.data[3] = 0x80;  // 0x8000 saturated
   sup.on_frame(pdo);
   const SupervisedSample s = sup.sample(3 * kMs);
-  EXPECT_DOUBLE_EQ(s.tie_rod_force_fl, 2.5 * 2000.0);
-  EXPECT_EQ(s.age_ns[static_cast<std::size_t>(Input::tie_rod_force_fl)], 1 * kMs);  // from the SYNC
-  EXPECT_EQ(s.quality[static_cast<std::size_t>(Input::tie_rod_force_fl)], 0);
-  EXPECT_EQ(s.quality[static_cast<std::size_t>(Input::tie_rod_force_fr)],
+  EXPECT_DOUBLE_EQ(s.value[ch(In::tie_rod_force_fl)], 2.5 * 2000.0);
+  EXPECT_EQ(s.age_ns[ch(In::tie_rod_force_fl)], 1 * kMs);  // from the SYNC
+  EXPECT_EQ(s.quality[ch(In::tie_rod_force_fl)], 0);
+  EXPECT_EQ(s.quality[ch(In::tie_rod_force_fr)],
             quality::saturated | quality::invalid | quality::never_received | quality::stale);
 }
 
@@ -257,7 +268,7 @@ TEST(CanConfig, ErrorsNameTheKeyPath) {
   EXPECT_EQ(error_of(base + "[signals.yaw]\nbus = \"vehicle\"\n"),
             "can.signals.yaw: unknown estimator input (expected one of steering_wheel_angle, ay, yaw_rate, vx_sensor, "
             "vy_sensor, tie_rod_force_fl, tie_rod_force_fr, arm_angle_fl, arm_angle_fr, wheel_speed_fl, "
-            "wheel_speed_fr, wheel_speed_rl, wheel_speed_rr)");
+            "wheel_speed_fr, wheel_speed_rl, wheel_speed_rr, drive_torque)");
   EXPECT_EQ(error_of(base + "[signals.ay]\nbus = \"body\"\nmessage = \"x\"\nsignal = \"y\"\n"),
             "can.signals.ay.bus: expected one of the buses in can.buses (vehicle), got \"body\"");
   EXPECT_EQ(error_of(base + "[signals.ay]\nbus = \"vehicle\"\nmessage = \"ESC_Dynamics\"\nsignal = \"Ay\"\n"),
@@ -280,19 +291,14 @@ TEST(CanConfig, ErrorsNameTheKeyPath) {
             "can.tie_rod.node_id: expected 1..127, got 200");
 }
 
-TEST(CanConfig, TieRodSensitivityFromChargeAmplifierScale) {
-  // The estimator's spelling: N/V = amplifier pC/V / washer pC/N = 2300 / 2.3 = 1000.
-  const std::string path = ::testing::TempDir() + "/pc.toml";
-  {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    ASSERT_NE(f, nullptr);
-    std::fputs("[sensors.tie_rod]\nload_washer_sensitivity_pc_per_n = 2.3\namplifier_scale_pc_per_v = 2300.0\n"
-               "[can.buses.tierod]\ndbc = \"bk5150_canopen.dbc\"\n"
-               "[can.tie_rod]\nbus = \"tierod\"\nnode_id = 3\nsync_rate_hz = 1000\n", f);
-    std::fclose(f);
-  }
-  const CanConfig c = load_can_config(path, kDbcDir);
-  EXPECT_NEAR(c.tie_rod.channel.sensitivity_n_per_v[0], 1000.0, 1e-9);
-  EXPECT_EQ(c.tie_rod.channel.node_id, 3);
-  EXPECT_EQ(c.tie_rod.channel.sync_period_ns, 1000000);
+TEST(CanConfig, TieRodSensitivityIsTheEstimatorsChain) {
+  // One chain rule (sensors.tie_rod: amplifier pC/V over washer pC/N): the CANopen channel's
+  // N/V is TieRodSensorConfig::newton_per_volt(), 2300 / 2.3 = 1000 N/V for the bundled car.
+  const auto cfg = tyrefric::pipeline::load_config(std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric/data/golf_mk5_variant.toml", kDbcDir);
+  ASSERT_TRUE(cfg.can.has_value());
+  EXPECT_NEAR(cfg.tie_rod.newton_per_volt(), 2300.0 / 2.3, 1e-9);
+  EXPECT_EQ(cfg.can->tie_rod.channel.sensitivity_n_per_v[0], cfg.tie_rod.newton_per_volt());
+  EXPECT_EQ(cfg.can->tie_rod.channel.sensitivity_n_per_v[1], cfg.tie_rod.newton_per_volt());
+  EXPECT_EQ(cfg.can->tie_rod.channels[0], ch(In::tie_rod_force_fl));
+  EXPECT_EQ(cfg.can->tie_rod.channels[1], ch(In::tie_rod_force_fr));
 }

@@ -12,11 +12,7 @@
 #include "tyrefric/estimator/flags.hpp"
 #include "tyrefric/estimator/friction_estimator.hpp"
 
-namespace tyrefric::testing {
-// The counting operator new lives in allocation_counter.cpp (own translation unit: GCC
-// flags the malloc/free pairs it can see through an inlined replacement).
-long allocation_count() noexcept;
-}
+#include "allocation_counter.hpp"  // the counting operator new (tests/cpp/support/)
 
 using namespace tyrefric::estimator;
 

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "estimator/config_reader.hpp"
+#include "pipeline/config_reader.hpp"
 #include "tyrefric/estimator/config.hpp"
 #include "tyrefric/estimator/wheel_inversion.hpp"
 #include "tyrefric/tyre/brush.hpp"
@@ -27,7 +28,7 @@ std::string error_of(const std::function<void(toml::table&)>& edit, std::string*
   toml::table doc = detail::read_config_document(kCalibrated);
   edit(doc);
   try {
-    detail::config_from_document(doc, "t", kData + "dbc");
+    pipeline::detail::config_from_document(doc, "t", kData + "dbc");
   } catch (const ConfigError& e) {
     if (key_path) *key_path = e.key_path();
     return e.what();

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "estimator/config_reader.hpp"
+#include "pipeline/config_reader.hpp"
 #include "tyrefric/estimator/config.hpp"
 
 using namespace tyrefric;
@@ -88,10 +89,10 @@ TEST(Config, EveryRequiredKeyMissingInTurnIsNamed) {
     erase_path(doc, key);
     // Every key of [estimator.monitors] is optional (built-in defaults, docs/monitors.md).
     if (kOptionalKeys.count(key) || key.rfind("estimator.monitors.", 0) == 0) {
-      EXPECT_NO_THROW(detail::config_from_document(doc, "test", kDbcDir)) << key;
+      EXPECT_NO_THROW(pipeline::detail::config_from_document(doc, "test", kDbcDir)) << key;
       continue;
     }
-    const ConfigError e = error_of([&] { detail::config_from_document(doc, "test", kDbcDir); });
+    const ConfigError e = error_of([&] { pipeline::detail::config_from_document(doc, "test", kDbcDir); });
     EXPECT_EQ(e.key_path(), key);
     EXPECT_EQ(std::string(e.what()), key + ": required key is missing");
   }
@@ -101,31 +102,31 @@ TEST(Config, WrongShapeNamesPathValueAndExpectation) {
   toml::table doc = detail::read_config_document(kDefault);
   auto& arr = *doc["suspension"]["left"]["lower_ball_joint_m"].as_array();
   arr.erase(arr.begin() + 2);
-  const ConfigError e = error_of([&] { detail::config_from_document(doc, "test", kDbcDir); });
+  const ConfigError e = error_of([&] { pipeline::detail::config_from_document(doc, "test", kDbcDir); });
   EXPECT_STREQ(e.what(), "suspension.left.lower_ball_joint_m: expected 3 numbers, got 2");
 }
 
 TEST(Config, UnknownKeysAreErrorsAlsoInTheCanSection) {
   toml::table doc = detail::read_config_document(kDefault);
   doc["estimator"].as_table()->insert("min_sped_m_s", 5.0);
-  EXPECT_STREQ(error_of([&] { detail::config_from_document(doc, "t", kDbcDir); }).what(), "estimator.min_sped_m_s: unknown key");
+  EXPECT_STREQ(error_of([&] { pipeline::detail::config_from_document(doc, "t", kDbcDir); }).what(), "estimator.min_sped_m_s: unknown key");
 
   // [can] goes to the CAN area's parser in the same load: same key paths, same strictness.
   const std::string dbc_dir = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric/data/dbc";
   toml::table with_can = detail::read_config_document(kDefault);
-  const EstimatorConfig cfg = detail::config_from_document(with_can, "t", dbc_dir);
+  const pipeline::PipelineConfig cfg = pipeline::detail::config_from_document(with_can, "t", dbc_dir);
   ASSERT_TRUE(cfg.can.has_value());
   EXPECT_EQ(cfg.can->buses.size(), 3u);
   EXPECT_DOUBLE_EQ(cfg.can->estimator_rate_hz, 200.0);
   with_can["can"].as_table()->insert("anything", 1);
-  EXPECT_STREQ(error_of([&] { detail::config_from_document(with_can, "t", dbc_dir); }).what(), "can.anything: unknown key");
+  EXPECT_STREQ(error_of([&] { pipeline::detail::config_from_document(with_can, "t", dbc_dir); }).what(), "can.anything: unknown key");
 }
 
 TEST(Config, ValueErrorsNameTheExpectation) {
   const auto with = [](const std::function<void(toml::table&)>& edit) {
     toml::table doc = detail::read_config_document(kDefault);
     edit(doc);
-    return std::string(error_of([&] { detail::config_from_document(doc, "t", kDbcDir); }).what());
+    return std::string(error_of([&] { pipeline::detail::config_from_document(doc, "t", kDbcDir); }).what());
   };
   EXPECT_EQ(with([](toml::table& d) { d["vehicle"].as_table()->insert_or_assign("mass_kg", -3.0); }),
             "vehicle.mass_kg: expected a number > 0, got -3");
@@ -159,7 +160,7 @@ lever_arm_m = [[0.13, 0.135, 0.14], [0.12, 0.125, 0.13]]
   text.replace(text.find(from), from.size(), "half_length_source = \"effective_trail\"");
   text += extra + "\n[tyre.zero_slip_trail]\nmodel = \"power_law\"\npower_law_k = 0.0005\npower_law_n = 0.5\n";
   // [tyre.zero_slip_trail] after [tie_rod_lever_arm] is still the tyre's sub-table in TOML.
-  const EstimatorConfig c = load_config_string(text, "edited", kDbcDir);
+  const EstimatorConfig c = pipeline::load_config_string(text, "edited", kDbcDir);
   ASSERT_TRUE(c.lever_arm.has_value());
   EXPECT_NEAR(c.lever_arm->lookup(0.0, 0.0, geometry::Side::left).lever_arm, 0.13, 1e-12);
   ASSERT_TRUE(c.tyre.zero_slip_trail.has_value());

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "tyrefric/estimator/config.hpp"
+#include "tyrefric/pipeline/config.hpp"
 #include "tyrefric/estimator/friction_estimator.hpp"
 
 using namespace tyrefric::estimator;
@@ -27,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   EstimatorConfig config;
   try {
-    config = load_config_string(text, "fuzz.toml");
+    config = tyrefric::pipeline::load_config_string(text, "fuzz.toml");  // [can] too
   } catch (const std::invalid_argument&) {
     return 0;  // ConfigError included
   }

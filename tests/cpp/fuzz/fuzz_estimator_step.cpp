@@ -9,6 +9,7 @@
 #include <cstring>
 #include <string>
 
+#include "tyrefric/estimator/columns.hpp"
 #include "tyrefric/estimator/config.hpp"
 #include "tyrefric/estimator/flags.hpp"
 #include "tyrefric/estimator/friction_estimator.hpp"
@@ -30,12 +31,10 @@ FrictionEstimator& estimator() {
   return est;
 }
 
-bool finite(const WheelState& w) {
-  for (double v : {w.fz, w.fy, w.mz_total, w.mz_caster, w.mz_vertical, w.mz_pneumatic, w.mz_tyre, w.half_contact_length,
-                   w.trail, w.adhesion_fraction, w.transition_point, w.mu_used, w.mu_potential_mz, w.mu_potential_fy,
-                   w.mu_potential_sample_std, w.mu_potential, w.mu_potential_std, w.time_since_update, w.mu_available,
-                   w.caster, w.kingpin, w.tie_rod_lever_arm, w.zero_slip_trail_learned}) {
-    if (!std::isfinite(v)) return false;
+// Every real output column of the schema (estimator/columns.hpp) is finite.
+bool finite(const FrictionState& st) {
+  for (const auto& c : kOutputColumns) {
+    if (!std::isfinite(c.value(st))) return false;
   }
   return true;
 }
@@ -95,7 +94,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     assign(s, v, stale);
     const FrictionState st = est.step(s);
-    if (!finite(st.fl) || !finite(st.fr) || !std::isfinite(st.t)) __builtin_trap();
+    if (!finite(st)) __builtin_trap();
     if ((st.fl.flags | st.fr.flags | st.vehicle.flags) & ~kDefined) __builtin_trap();
   }
   return 0;

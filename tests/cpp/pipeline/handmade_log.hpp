@@ -1,6 +1,6 @@
 #pragma once
 // A hand-made candump log of the bundled buses (interfaces as in golf_mk5_variant.toml:
-// vehicle = can0, optical = can1, tierod = can2) with known raw values, converted by hand:
+// vehicle = can0, optical = can1, tie_rod = can2) with known raw values, converted by hand:
 //   SAS_SteeringWheel 0x086: angle raw 100 (64 00)        -> 10.0 deg = 0.174533 rad
 //   ESC_Dynamics 0x101:      ay raw 2500 (C4 09)          -> 2.5 m/s^2
 //                            yaw raw 1000 (E8 03)         -> 10 deg/s = 0.174533 rad/s

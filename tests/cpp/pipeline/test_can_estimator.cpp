@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <unistd.h>
 #include <limits>
 #include <string>
@@ -17,10 +19,9 @@
 #include "tyrefric/pipeline/can_estimator.hpp"
 #include "tyrefric/pipeline/candump_replay.hpp"
 #include "tyrefric/pipeline/estimate_output.hpp"
+#include "tyrefric/pipeline/replay_loop.hpp"
 
-namespace tyrefric::testing {
-long allocation_count() noexcept;  // allocation_counter.cpp
-}
+#include "allocation_counter.hpp"  // the counting operator new (tests/cpp/support/)
 
 using namespace tyrefric;
 namespace hml = tyrefric::testing;
@@ -50,27 +51,12 @@ struct Replayed {
 };
 
 Replayed replay(const std::string& path, const std::vector<pipeline::ReplayLog>& logs = {}) {
-  const estimator::EstimatorConfig cfg = estimator::load_config(kConfigPath);
+  const pipeline::PipelineConfig cfg = pipeline::load_config(kConfigPath);
   pipeline::CanEstimatorPipeline p(cfg);
   pipeline::CandumpReplay r(logs.empty() ? std::vector<pipeline::ReplayLog>{{path, -1}} : logs, *cfg.can);
   Replayed run;
   run.rows.reserve(4000);
-  auto sink = [&](const pipeline::Estimate& e) noexcept { run.rows.push_back({e.supervised, e.input, e.state}); };
-  can::Frame f;
-  std::size_t bus = 0;
-  std::uint64_t dropped = 0;
-  std::int64_t last = 0;
-  for (;;) {
-    const auto item = r.next(f, bus, dropped);
-    if (item == pipeline::ReplayItem::end) break;
-    if (item == pipeline::ReplayItem::drops) {
-      p.on_kernel_drops(bus, dropped, last);
-      continue;
-    }
-    last = std::max(last, f.t_ns);
-    p.push(f, sink);
-  }
-  p.advance_to(last, sink);
+  pipeline::run_replay(r, p, [&](const pipeline::Estimate& e) noexcept { run.rows.push_back({e.supervised, e.input, e.state}); });
   run.supervisor = p.supervisor().counters();
   run.pipeline = p.counters();
   return run;
@@ -92,9 +78,13 @@ TEST(EstimatorFeed, MapsEveryFieldAgeAndBit) {
   can::SupervisedSample s;
   s.t_ns = 1234567890123;
   double v = 1.0;
-  for (std::size_t i = 1; i < can::kInputCount; ++i) can::value_of(s, static_cast<can::Input>(i)) = v++;
-  s.stale_signals = (1u << static_cast<unsigned>(can::Input::vy_sensor)) | (1u << static_cast<unsigned>(can::Input::arm_angle_fr));
-  for (std::size_t i = 0; i < can::kInputCount; ++i) s.age_ns[i] = static_cast<std::int64_t>(i) * 1000;
+  // Every channel but the time and drive_torque mapped (drive_torque: not available = NaN).
+  for (std::size_t i = 1; i < estimator::kSignalCount; ++i) {
+    s.value[i] = v++;
+    if (i != pipeline::channel(estimator::Signal::drive_torque)) s.mapped |= 1u << i;
+  }
+  s.stale_signals = (1u << pipeline::channel(estimator::Signal::vy_sensor)) | (1u << pipeline::channel(estimator::Signal::arm_angle_fr));
+  for (std::size_t i = 0; i < estimator::kSignalCount; ++i) s.age_ns[i] = static_cast<std::int64_t>(i) * 1000;
   s.age_ns[3] = std::numeric_limits<std::int64_t>::max();  // never received
   const estimator::SensorSample e = pipeline::to_sensor_sample(s);
   EXPECT_DOUBLE_EQ(e.t, 1234.567890123);
@@ -109,6 +99,9 @@ TEST(EstimatorFeed, MapsEveryFieldAgeAndBit) {
   EXPECT_EQ(e.arm_angle_fr, 9.0);
   EXPECT_EQ(e.wheel_speed_fl, 10.0);
   EXPECT_EQ(e.wheel_speed_rr, 13.0);
+  EXPECT_TRUE(std::isnan(e.drive_torque));
+  s.mapped |= 1u << pipeline::channel(estimator::Signal::drive_torque);
+  EXPECT_EQ(pipeline::to_sensor_sample(s).drive_torque, 14.0);
   EXPECT_EQ(e.stale_signals, estimator::signal_bit(estimator::Signal::vy_sensor) |
                                  estimator::signal_bit(estimator::Signal::arm_angle_fr));
   EXPECT_DOUBLE_EQ(e.age_s[2], 2e-6);
@@ -237,7 +230,7 @@ TEST(Pipeline, DropCountLinesFlagTheirBus) {
   std::fclose(f);
   const Replayed run = replay(path);
   std::remove(path.c_str());
-  const estimator::EstimatorConfig cfg = estimator::load_config(kConfigPath);
+  const pipeline::PipelineConfig cfg = pipeline::load_config(kConfigPath);
   ASSERT_EQ(cfg.can->buses[0].name, "optical");
   EXPECT_EQ(run.pipeline.drops_per_bus[0], 7u);
   EXPECT_EQ(run.pipeline.drops_per_bus[1] + run.pipeline.drops_per_bus[2], 0u);
@@ -259,7 +252,7 @@ TEST(Pipeline, PerBusFilesAreMergedByTime) {
   const std::string a = temp_path("bus_vehicle"), b = temp_path("bus_rest");
   hml::write_log(a, vehicle);
   hml::write_log(b, rest);
-  const estimator::EstimatorConfig cfg = estimator::load_config(kConfigPath);
+  const pipeline::PipelineConfig cfg = pipeline::load_config(kConfigPath);
   auto logs = pipeline::logs_by_bus_name(*cfg.can, {{"vehicle", a}});
   logs.push_back({b, -1});
   const Replayed split = replay("", logs);
@@ -276,7 +269,7 @@ TEST(Pipeline, PerBusFilesAreMergedByTime) {
     pipeline::logs_by_bus_name(*cfg.can, {{"chassis", a}});
     ADD_FAILURE() << "expected an error";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "log for bus 'chassis': expected one of the configured buses (optical, tierod, vehicle)");
+    EXPECT_STREQ(e.what(), "log for bus 'chassis': expected one of the configured buses (optical, tie_rod, vehicle)");
   }
 }
 
@@ -286,7 +279,7 @@ TEST(Pipeline, NoAllocationInTheLoopAfterStartUp) {
   plan.duration_s = 2.0;
   plan.present = [](const char* stream, double t) { return std::string(stream) != "s350" || t < 1.0 || t > 1.5; };
   hml::write_log(path, hml::handmade_lines(plan));
-  const estimator::EstimatorConfig cfg = estimator::load_config(kConfigPath);
+  const pipeline::PipelineConfig cfg = pipeline::load_config(kConfigPath);
   pipeline::CanEstimatorPipeline p(cfg);
   pipeline::CandumpReplay r({{path, -1}}, *cfg.can);
   std::FILE* out = std::tmpfile();
@@ -343,9 +336,11 @@ TEST(EstimateOutput, FramesDecodeToTheStateWithinTheDbcSteps) {
   EXPECT_EQ(f[0].id, 0x3A0u);
   EXPECT_EQ(f[1].id, 0x3A1u);
   // FL: mu 812 (12 bit at 0), std 46 (10 bit at 12), used 432 (12 bit at 22), lambda 100
-  // (8 bit at 34), flags 0x1021 (14 bit at 42), counter 1 (second frame, 4 bit at 56), since 15.
-  const std::uint64_t expected = 812ull | (46ull << 12) | (432ull << 22) | (100ull << 34) | (0x1021ull << 42) |
-                                 (1ull << 56) | (15ull << 60);
+  // (8 bit at 34), flags 0x1021 & 0xFFF = 0x021 (12 bit at 42), valid 1 (estimate_invalid
+  // clear, bit 54), fault 1 (stale_input = bit 5 is a fault, bit 55), counter 1 (second
+  // frame, 4 bit at 56), since 15.
+  const std::uint64_t expected = 812ull | (46ull << 12) | (432ull << 22) | (100ull << 34) | (0x021ull << 42) |
+                                 (1ull << 54) | (1ull << 55) | (1ull << 56) | (15ull << 60);
   std::uint64_t got = 0;
   for (int i = 0; i < 8; ++i) got |= static_cast<std::uint64_t>(f[0].data[i]) << (8 * i);
   EXPECT_EQ(got, expected);
@@ -372,4 +367,35 @@ TEST(EstimateOutput, CsvHeaderAndLine) {
   EXPECT_EQ(line.rfind("1.5,0.25,0,", 0), 0u);
   EXPECT_NE(line.find(",0,33,0\n"), std::string::npos);
   std::fclose(out);
+}
+
+TEST(PipelineConfig, DriveTorqueCanComeFromTheCanConfiguration) {
+  // Every input of the schema is mappable, drive_torque included (here, for the test, carried
+  // by ESC_Dynamics.LongitudinalAcceleration: 1.5 m/s^2 raw x gain 100 = 150 N m).
+  std::ifstream in(kConfigPath);
+  std::stringstream text;
+  text << in.rdbuf()
+       << "\n[can.signals.drive_torque]\nbus = \"vehicle\"\nmessage = \"ESC_Dynamics\"\n"
+          "signal = \"LongitudinalAcceleration\"\nunit = \"-\"\ngain = 100.0\n";
+  const std::string dbc = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric/data/dbc";
+  const pipeline::PipelineConfig with_torque = pipeline::load_config_string(text.str(), "torque.toml", dbc);
+  const pipeline::PipelineConfig without = pipeline::load_config(kConfigPath);
+  can::Frame f;
+  f.id = 0x101, f.length = 8, f.bus = 2;  // buses sorted by name: optical, tie_rod, vehicle
+  f.t_ns = 1000 * kMs;
+  const std::int16_t ax_raw = 1500;
+  f.data[4] = static_cast<std::uint8_t>(ax_raw & 0xFF), f.data[5] = static_cast<std::uint8_t>(ax_raw >> 8);
+  for (int k = 0; k < 7; ++k) f.data[7] ^= f.data[k];  // DYN_Checksum (xor8)
+  for (const auto* cfg : {&with_torque, &without}) {
+    pipeline::CanEstimatorPipeline p(*cfg);
+    double torque = -1.0;
+    auto sink = [&](const pipeline::Estimate& e) noexcept { torque = e.input.drive_torque; };
+    p.push(f, sink);
+    p.advance_to(f.t_ns + 5 * kMs, sink);
+    if (cfg == &with_torque) {
+      EXPECT_NEAR(torque, 150.0, 1e-9);
+    } else {
+      EXPECT_TRUE(std::isnan(torque)) << "not mapped: not available";
+    }
+  }
 }

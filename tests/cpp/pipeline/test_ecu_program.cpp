@@ -73,8 +73,8 @@ TEST(EcuProgram, ReplayWritesTheCsvSummaryAndOutputFrames) {
   const std::vector<std::string> rows = split(slurp(csv), '\n');
   ASSERT_EQ(rows.size(), 101u);  // header + 100 ticks of 5 ms
   const std::vector<std::string> header = split(rows[0], ',');
-  ASSERT_EQ(header.size(), tyrefric::pipeline::kFloatColumnCount + tyrefric::pipeline::kFlagColumnCount);
-  for (std::size_t i = 0; i < header.size(); ++i) EXPECT_EQ(header[i], tyrefric::pipeline::estimate_column_name(i));
+  ASSERT_EQ(header.size(), tyrefric::estimator::kOutputColumnCount);
+  for (std::size_t i = 0; i < header.size(); ++i) EXPECT_EQ(header[i], tyrefric::estimator::kOutputColumns[i].name);
   std::size_t col_vx = 0, col_vy = 0, col_vflags = 0;
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "vx") col_vx = i;
@@ -95,9 +95,9 @@ TEST(EcuProgram, ReplayWritesTheCsvSummaryAndOutputFrames) {
   EXPECT_NEAR(std::stod(mid[col_vy]), -1.0, 1e-9);
   EXPECT_EQ(std::stoul(mid[col_vflags]) & (1u << 5), 0u) << "stale_input with every input fresh";
   EXPECT_NE(std::stoul(split(rows[1], ',')[col_vflags]) & (1u << 5), 0u) << "first tick: nothing received yet";
-  // Summary: frames per bus (sorted names: optical = can1, tierod = can2, vehicle = can0).
+  // Summary: frames per bus (sorted names: optical = can1, tie_rod = can2, vehicle = can0).
   const std::string frames = "frames: " + std::to_string(lines.size()) + ", optical " + std::to_string(per_if[1]) +
-                             ", tierod " + std::to_string(per_if[2]) + ", vehicle " + std::to_string(per_if[0]);
+                             ", tie_rod " + std::to_string(per_if[2]) + ", vehicle " + std::to_string(per_if[0]);
   EXPECT_NE(r.err.find(frames), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("decode errors: 0"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("bus-state changes:"), std::string::npos) << r.err;
@@ -112,7 +112,7 @@ TEST(EcuProgram, ReplayWritesTheCsvSummaryAndOutputFrames) {
 
 TEST(EcuProgram, LiveCanWithoutPfCanSaysSo) {
   if (::access("/proc/net/can", F_OK) == 0) GTEST_SKIP() << "this kernel has PF_CAN; the EAFNOSUPPORT path cannot be shown";
-  const Result r = ecu("--config " + kConfig + " --can vehicle=can0,optical=can1,tierod=can2");
+  const Result r = ecu("--config " + kConfig + " --can vehicle=can0,optical=can1,tie_rod=can2");
   EXPECT_EQ(r.status, 3);
   EXPECT_TRUE(r.out.empty()) << "no CSV header before the inputs are open";
   EXPECT_NE(r.err.find("no PF_CAN socket support"), std::string::npos) << r.err;
@@ -133,7 +133,7 @@ TEST(EcuProgram, BadArgumentsAreNamedWithTheirValue) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--can 'vehicle': expected NAME=VALUE items separated by commas, got 'vehicle'"), std::string::npos) << r.err;
   r = ecu("--config " + kConfig + " --can chassis=can4");
-  EXPECT_NE(r.err.find("--can 'chassis=can4': unknown bus 'chassis' (configured: optical, tierod, vehicle)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--can 'chassis=can4': unknown bus 'chassis' (configured: optical, tie_rod, vehicle)"), std::string::npos) << r.err;
   r = ecu("--config " + kConfig + " --replay /nonexistent/x.log");
   EXPECT_NE(r.err.find("--replay '/nonexistent/x.log': cannot open"), std::string::npos) << r.err;
   r = ecu("--config /nonexistent/car.toml --replay x.log");

@@ -1,29 +1,16 @@
 // The real-time calls (TyreCharacteristic::invert, MagicFormulaTyre::evaluate) must not
-// allocate: count global operator new calls while they run. (This replaces the global
-// allocation functions for the whole test_tyre binary; counting is off outside the scope.)
+// allocate: count global operator new calls while they run (support/allocation_counter.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
 #include "tyrefric/tyre/characteristic.hpp"
 #include "tyrefric/tyre/magic_formula.hpp"
+#include "allocation_counter.hpp"
 
-namespace {
-thread_local bool g_counting = false;
-thread_local long g_allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using tyrefric::testing::allocation_count;
 
 using namespace tyrefric::tyre;
 
@@ -44,21 +31,17 @@ TEST(NoAllocation, InvertAndEvaluate) {
   const auto table = TyreCharacteristic::table(d);
   const auto brush = TyreCharacteristic::brush();
   double sink = 0.0;
-  g_counting = true;
-  g_allocations = 0;
+  const long before = allocation_count();
   for (double a = -0.2; a < 0.2; a += 0.01) {
     const auto r = tyre.evaluate(a, 4000.0, 0.7);
     sink += table.invert(r.fy, r.mz, 4000.0, 0.05, 0.0, InversionSigma{10, 1, 10, 0}).mu_potential_fy;
     sink += brush.invert(r.fy, r.mz, 4000.0, 0.05, 0.0, InversionSigma{10, 1, 10, 0}).mu_potential_fy;
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations, 0);
+  EXPECT_EQ(allocation_count() - before, 0);
   EXPECT_TRUE(std::isfinite(sink));
   // The counter does see allocations (so the check above can fail).
   volatile std::size_t n = 8;
-  g_counting = true;
-  g_allocations = 0;
+  const long c0 = allocation_count();
   { std::vector<double> v(n); sink += static_cast<double>(v.size()); }
-  g_counting = false;
-  EXPECT_GE(g_allocations, 1);
+  EXPECT_GE(allocation_count() - c0, 1);
 }

@@ -85,6 +85,12 @@ TEST(WheelLoad, TableFromArmAngle) {
   EXPECT_TRUE(t.load(-16 * kDeg).out_of_range);  // 194 kg < 200 kg
   EXPECT_TRUE(t.load(NAN).out_of_range);
   EXPECT_NEAR(t.arm_angle(514 * g), 4 * kDeg, 1e-12);
+  // Beyond the table: the edge segment extended, not clamped.
+  const auto& a = t.arm_angles();
+  const auto& l = t.loads();
+  const double slope = (a.back() - a[a.size() - 2]) / (l.back() - l[l.size() - 2]);
+  EXPECT_NEAR(t.arm_angle(l.back() + 1000.0), a.back() + 1000.0 * slope, 1e-12);
+  EXPECT_GT(t.arm_angle(l.back() + 1000.0), a.back());
 }
 
 TEST(WheelLoad, LoadTransferModelByHand) {

@@ -1,13 +1,13 @@
 #pragma once
-// Signal supervision: from decoded CAN signals to the estimator's physical inputs
-// (METHOD.md 1). A mapping from the `[can]` section of the config says which bus,
-// message and signal feeds each input, in which unit, with which latency; per input the
-// supervisor keeps the latest value (SI), its age in ns and a quality word (stale,
-// saturated, counter gap, checksum failure, kernel drop, bus-off window, invalid), with
-// hysteresis: a fault sets its bit at once, the bit clears only after `recovery_frames`
-// consecutive good frames. Tie-rod forces come through the CANopen channel.
-// It does not run the estimator; sample() gives a plain struct the caller maps onto the
-// estimator's SensorSample (same names, same bit order for the stale mask).
+// Signal supervision: from decoded CAN signals to numbered physical channels. A mapping
+// (the `[can]` section of the config, parsed by can_config) says which bus, message and
+// signal feeds each channel, in which unit, with which latency; per channel the supervisor
+// keeps the latest value (SI), its age in ns and a quality word (stale, saturated, counter
+// gap, checksum failure, kernel drop, bus-off window, invalid), with hysteresis: a fault
+// sets its bit at once, the bit clears only after `recovery_frames` consecutive good frames.
+// Two channels may come through the CANopen tie-rod channel instead.
+// It knows nothing of the estimator: what each channel means (channel i = the estimator's
+// input signal i) is the pipeline's business (pipeline/config.hpp, pipeline/can_estimator.hpp).
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -24,14 +24,9 @@
 
 namespace tyrefric::can {
 
-// Estimator inputs in the order of METHOD.md 1; the numbers are the bit positions of
-// SupervisedSample::stale_signals (same order as tyrefric::estimator::Signal).
-enum class Input : std::uint8_t {
-  t = 0, steering_wheel_angle, ay, yaw_rate, vx_sensor, vy_sensor, tie_rod_force_fl, tie_rod_force_fr,
-  arm_angle_fl, arm_angle_fr, wheel_speed_fl, wheel_speed_fr, wheel_speed_rl, wheel_speed_rr,
-};
-inline constexpr std::size_t kInputCount = 14;
-const char* to_string(Input input) noexcept;
+// Channels are numbered 0..kMaxChannels-1 (bit c of SupervisedSample::stale_signals);
+// CanConfig::channel_names names them for messages.
+inline constexpr std::size_t kMaxChannels = 32;
 
 // Quality bits (per input).
 namespace quality {
@@ -51,17 +46,23 @@ enum class ChecksumKind : std::uint8_t {
   crc8_sae_j1850 = 2,   // CRC-8, poly 0x1D, init 0xFF, final XOR 0xFF, over the other bytes in order
 };
 
+// The checksum over data[0..length) without data[skip_byte] (the checksum's own byte). The one
+// implementation: the supervisor checks with it and the simulator's bus writer (Python,
+// tyrefric._core.can.compute_checksum) fills frames with it.
 std::uint8_t compute_checksum(ChecksumKind kind, const std::uint8_t* data, std::size_t length,
                               std::size_t skip_byte) noexcept;
+// "none", "xor8", "crc8_sae_j1850" (the config's checksum_kind values).
+const char* to_string(ChecksumKind kind) noexcept;
 
 struct BusConfig {
-  std::string name;       // "vehicle", "optical", "tierod", ...
+  std::string name;       // "vehicle", "optical", "tie_rod", ...
   std::vector<std::string> dbc_paths;  // resolved DBC paths; several are merged (ids must not clash)
   std::string interface;  // SocketCAN interface / interface name in logs
 };
 
 struct SignalMapping {
-  Input input = Input::t;
+  std::size_t channel = 0;          // which channel this signal feeds
+  std::string name;                 // the channel's name, for messages (can.signals.<name>)
   std::size_t bus = 0;              // index into CanConfig::buses
   std::string message;
   std::string signal;
@@ -80,6 +81,7 @@ struct TieRodConfig {
   bool enabled = false;
   std::size_t bus = 0;
   TieRodChannelConfig channel;
+  std::array<std::size_t, 2> channels{{0, 0}};  // supervised channels of the FL / FR forces
   std::int64_t timeout_ns = 10000000;
   std::int64_t latency_ns = 0;
 };
@@ -91,6 +93,7 @@ struct SupervisionConfig {
 };
 
 struct CanConfig {
+  std::vector<std::string> channel_names;  // channel c's name (at most kMaxChannels)
   std::vector<BusConfig> buses;
   std::vector<SignalMapping> signals;
   TieRodConfig tie_rod;
@@ -105,32 +108,14 @@ Database load_bus_database(const BusConfig& bus);
 // "rpm" → 2π/60, ...). Throws std::invalid_argument for an unknown unit.
 double unit_to_si(const std::string& unit);
 
-// Whole-file loading for programs (the `[can]` table of a TOML config). `dbc_directory`
-// resolves relative DBC names ("" = the installed share/tyrefric/dbc). The tie-rod chain
-// sensitivity comes from sensors.tie_rod of the same file.
-CanConfig load_can_config(const std::string& toml_path, const std::string& dbc_directory = "");
-
 struct SupervisedSample {
-  std::int64_t t_ns = 0;              // the time the sample describes [ns]
-  double steering_wheel_angle = 0.0;  // [rad]
-  double ay = 0.0;                    // [m/s^2]
-  double yaw_rate = 0.0;              // [rad/s]
-  double vx_sensor = 0.0;             // [m/s]
-  double vy_sensor = 0.0;             // [m/s]
-  double tie_rod_force_fl = 0.0;      // tension > 0 [N]
-  double tie_rod_force_fr = 0.0;      // [N]
-  double arm_angle_fl = 0.0;          // bump > 0 [rad]
-  double arm_angle_fr = 0.0;          // [rad]
-  double wheel_speed_fl = std::numeric_limits<double>::quiet_NaN();  // [rad/s]; NaN = not mapped
-  double wheel_speed_fr = std::numeric_limits<double>::quiet_NaN();
-  double wheel_speed_rl = std::numeric_limits<double>::quiet_NaN();
-  double wheel_speed_rr = std::numeric_limits<double>::quiet_NaN();
-  std::uint32_t stale_signals = 0;                 // bit Input i: quality[i] != 0
-  std::array<std::uint16_t, kInputCount> quality{};
-  std::array<std::int64_t, kInputCount> age_ns{};  // now − sample time of the value [ns]
+  std::int64_t t_ns = 0;                            // the time the sample describes [ns]
+  std::array<double, kMaxChannels> value{};         // latest value of each channel [SI]; 0 until received
+  std::uint32_t mapped = 0;                         // bit c: channel c is fed by the configuration
+  std::uint32_t stale_signals = 0;                  // bit c: quality[c] != 0
+  std::array<std::uint16_t, kMaxChannels> quality{};
+  std::array<std::int64_t, kMaxChannels> age_ns{};  // now − sample time of the value [ns]
 };
-
-double& value_of(SupervisedSample& sample, Input input) noexcept;
 
 struct SupervisorCounters {
   std::uint64_t frames = 0;

@@ -10,7 +10,6 @@
 #include <string_view>
 #include <vector>
 
-#include "tyrefric/can/signal_supervisor.hpp"
 #include "tyrefric/config/config_error.hpp"
 #include "tyrefric/estimator/monitors/monitors_config.hpp"
 #include "tyrefric/geometry/lever_arm_table.hpp"
@@ -129,18 +128,17 @@ struct EstimatorConfig {
   ArmAngleSensorConfig arm_angle;
   WheelLoadConfig wheel_load;
   TuningConfig estimator;
-  // The optional [can] section (where each input comes from on the buses), validated by the
-  // CAN area's parser in the same load (cpp/src/can/can_config.hpp).
-  std::optional<can::CanConfig> can;
+  // The TOML text this was validated from (what a copy in another process re-validates:
+  // pickling from Python).
+  std::string document;
 };
 
 // Reads and validates a configuration file; throws ConfigError naming the key path.
-// Relative DBC names of [can] resolve against `dbc_directory`; "" = the file's own
-// directory's dbc/ if it exists, else the installed share/tyrefric/dbc.
-EstimatorConfig load_config(const std::string& path, const std::string& dbc_directory = "");
-// The same from TOML text (`source_name` appears in syntax errors); "" = installed DBCs.
-EstimatorConfig load_config_string(std::string_view text, std::string_view source_name = "<string>",
-                                   const std::string& dbc_directory = "");
+// The [can] section (where each input comes from on the buses) belongs to the pipeline and is
+// not read here: pipeline::load_config (pipeline/config.hpp) validates the whole file.
+EstimatorConfig load_config(const std::string& path);
+// The same from TOML text (`source_name` appears in syntax errors).
+EstimatorConfig load_config_string(std::string_view text, std::string_view source_name = "<string>");
 // The bundled reference car as installed with the C++ package (share/tyrefric/).
 std::string installed_default_config_path();
 

@@ -1,77 +1,69 @@
 #pragma once
-// Named validity bits of the estimator's output (METHOD.md 6, "Regimes and validity").
-// The numbering is stable: it crosses into Python and into logged data. A wheel's mask says
-// why its friction potential was or was not updated on this sample; kBlockingFlags lists the
-// bits that make a sample invalid; the others are informational.
+// Named validity bits of the estimator's output (METHOD.md 6, "Regimes and validity"),
+// generated from TYREFRIC_FLAGS in estimator/schema.hpp (names, numbers, roles, meaning).
+// A wheel's mask says why its friction potential was or was not updated on this sample;
+// kBlockingFlags lists the bits that make a sample invalid; the others are informational.
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "tyrefric/estimator/schema.hpp"
+
 namespace tyrefric::estimator {
 
 enum class Flag : std::uint32_t {
-  insufficient_excitation = 1u << 0,     // lambda > lambda_max, mu_used or |Fy| too small: not observable
-  full_sliding = 1u << 1,                // lambda < lambda_min: mu_potential = mu_used (Fy route only)
-  inconsistent_sign = 1u << 2,           // t < 0: Mz does not oppose the slip; sample rejected
-  trail_above_adhesion_limit = 1u << 3,  // t/a > 1/3: lambda clamped to 1, not observable
-  low_speed = 1u << 4,                   // vx below the configured minimum speed
-  stale_input = 1u << 5,                 // a signal is older than the timeout, or a time-stamp gap
-  input_out_of_range = 1u << 6,          // non-finite input, outside a sensor/table range, bad geometry
-  wheel_load_out_of_range = 1u << 7,     // wheel load outside the calibrated range (or <= 0)
-  half_length_extrapolated = 1u << 8,    // contact-length table clamped (informational for the estimate)
-  outlier_rejected = 1u << 9,            // the sample failed the fusion's gate
-  fusion_reacquired = 1u << 10,          // the fusion restarted at a persistent new level
-  half_length_learned = 1u << 11,        // informational: a came from the online t0 learner
-  measurement_accepted = 1u << 12,       // informational: the fused estimate was updated
-  // Plausibility monitors (estimator/monitors/, docs/monitors.md).
-  tie_rod_offset_compensated = 1u << 13, // informational: a straight-line tie-rod offset is subtracted
-  tie_rod_offset_drift = 1u << 14,       // tie-rod offset beyond the compensation limit or moving
-  tie_rod_clipping = 1u << 15,           // tie-rod amplifier output near its +/- range
-  amplifier_reset = 1u << 16,            // charge-amplifier reset (or its zero not yet re-learned)
-  wheel_load_implausible = 1u << 17,     // Fz sum vs static axle load or Fz difference vs ay implausible
-  mu_split = 1u << 18,                   // persistent left/right difference consistent with the force balance
-  left_right_inconsistent = 1u << 19,    // persistent left/right difference a surface cannot explain
-  signal_stuck = 1u << 20,               // an input unchanged while others move
-  signal_jump = 1u << 21,                // an input changed faster than physically possible
-  time_base_fault = 1u << 22,            // time stamp backwards/repeated, or a gap
-  longitudinal_slip = 1u << 23,          // drive/brake slip or torque: pure-lateral model invalid
-  estimate_invalid = 1u << 24,           // the fused mu_potential is "unknown": a fault is active or sigma too large
-  kinematics_inconsistent = 1u << 25,    // ay != dvy/dt + vx r: yaw rate, ay or the optical sensor wrong
+#define TYREFRIC_X(name, number, role, doc) name = 1u << number,
+  TYREFRIC_FLAGS(TYREFRIC_X)
+#undef TYREFRIC_X
 };
 
 inline constexpr std::uint32_t bit(Flag f) noexcept { return static_cast<std::uint32_t>(f); }
 inline constexpr bool has(std::uint32_t mask, Flag f) noexcept { return (mask & bit(f)) != 0; }
 
-// All flags in bit order, for decoders.
-inline constexpr Flag kAllFlags[] = {
-    Flag::insufficient_excitation, Flag::full_sliding, Flag::inconsistent_sign,
-    Flag::trail_above_adhesion_limit, Flag::low_speed, Flag::stale_input, Flag::input_out_of_range,
-    Flag::wheel_load_out_of_range, Flag::half_length_extrapolated, Flag::outlier_rejected,
-    Flag::fusion_reacquired, Flag::half_length_learned, Flag::measurement_accepted,
-    Flag::tie_rod_offset_compensated, Flag::tie_rod_offset_drift, Flag::tie_rod_clipping, Flag::amplifier_reset,
-    Flag::wheel_load_implausible, Flag::mu_split, Flag::left_right_inconsistent, Flag::signal_stuck,
-    Flag::signal_jump, Flag::time_base_fault, Flag::longitudinal_slip, Flag::estimate_invalid,
-    Flag::kinematics_inconsistent,
+// What a flag means for the sample (schema.hpp): informational, a regime or a fault.
+enum class FlagRole : std::uint8_t { info, regime, fault };
+
+struct FlagDescriptor {
+  Flag flag;
+  const char* name;
+  FlagRole role;
+  const char* description;
 };
 
-// Flags that stop a sample from reaching the fusion (full_sliding does not: its Fy route is used).
-inline constexpr std::uint32_t kBlockingFlags =
-    bit(Flag::insufficient_excitation) | bit(Flag::inconsistent_sign) | bit(Flag::trail_above_adhesion_limit) |
-    bit(Flag::low_speed) | bit(Flag::stale_input) | bit(Flag::input_out_of_range) |
-    bit(Flag::wheel_load_out_of_range) | bit(Flag::tie_rod_offset_drift) | bit(Flag::tie_rod_clipping) |
-    bit(Flag::amplifier_reset) | bit(Flag::wheel_load_implausible) | bit(Flag::signal_stuck) |
-    bit(Flag::signal_jump) | bit(Flag::time_base_fault) | bit(Flag::longitudinal_slip) |
-    bit(Flag::kinematics_inconsistent);
-// mu_split and left_right_inconsistent join both sets only where the configuration says so
-// ([estimator.monitors.left_right] mu_split_blocks, inconsistent_blocks).
+// All flags in bit order, for decoders.
+inline constexpr FlagDescriptor kFlagTable[] = {
+#define TYREFRIC_X(name, number, role, doc) FlagDescriptor{Flag::name, #name, FlagRole::role, doc},
+    TYREFRIC_FLAGS(TYREFRIC_X)
+#undef TYREFRIC_X
+};
+inline constexpr Flag kAllFlags[] = {
+#define TYREFRIC_X(name, number, role, doc) Flag::name,
+    TYREFRIC_FLAGS(TYREFRIC_X)
+#undef TYREFRIC_X
+};
+inline constexpr std::size_t kFlagCount = sizeof(kAllFlags) / sizeof(kAllFlags[0]);
 
+namespace detail {
+constexpr std::uint32_t flags_with(bool regime, bool fault) noexcept {
+  std::uint32_t mask = 0;
+  for (const auto& d : kFlagTable) {
+    if ((regime && d.role == FlagRole::regime) || (fault && d.role == FlagRole::fault)) mask |= bit(d.flag);
+  }
+  return mask;
+}
+}  // namespace detail
+
+// Flags that stop a sample from reaching the fusion: regimes and faults (full_sliding does not
+// block: its Fy route is used).
+inline constexpr std::uint32_t kBlockingFlags = detail::flags_with(true, true);
 // Faults: while one is active the fused estimate is "unknown" (estimate_invalid), not merely held.
-// (insufficient_excitation, full_sliding, low_speed and the like are regimes, not faults.)
-inline constexpr std::uint32_t kFaultFlags =
-    bit(Flag::stale_input) | bit(Flag::input_out_of_range) | bit(Flag::wheel_load_out_of_range) |
-    bit(Flag::tie_rod_offset_drift) | bit(Flag::tie_rod_clipping) | bit(Flag::amplifier_reset) |
-    bit(Flag::wheel_load_implausible) | bit(Flag::signal_stuck) | bit(Flag::signal_jump) |
-    bit(Flag::time_base_fault) | bit(Flag::longitudinal_slip) | bit(Flag::kinematics_inconsistent);
+inline constexpr std::uint32_t kFaultFlags = detail::flags_with(false, true);
+// Every defined bit.
+inline constexpr std::uint32_t kDefinedFlags = [] {
+  std::uint32_t mask = 0;
+  for (Flag f : kAllFlags) mask |= bit(f);
+  return mask;
+}();
 
 const char* to_string(Flag flag) noexcept;
 // Names of the set bits in bit order (allocates: not for the real-time path).

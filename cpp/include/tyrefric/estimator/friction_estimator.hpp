@@ -11,6 +11,7 @@
 #include "tyrefric/estimator/config.hpp"
 #include "tyrefric/estimator/fusion.hpp"
 #include "tyrefric/estimator/monitors/monitor_suite.hpp"
+#include "tyrefric/estimator/schema.hpp"
 #include "tyrefric/estimator/wheel_inversion.hpp"
 #include "tyrefric/estimator/zero_slip_trail_learner.hpp"
 #include "tyrefric/geometry/corner_moments.hpp"
@@ -21,77 +22,55 @@
 
 namespace tyrefric::estimator {
 
-// The input signals, in the order of METHOD.md 1 (bit numbers of SensorSample::stale_signals).
+// The input signals (estimator/schema.hpp, TYREFRIC_INPUT_SIGNALS), in the bit order of
+// SensorSample::stale_signals.
 enum class Signal : std::uint8_t {
-  t, steering_wheel_angle, ay, yaw_rate, vx_sensor, vy_sensor, tie_rod_force_fl, tie_rod_force_fr,
-  arm_angle_fl, arm_angle_fr, wheel_speed_fl, wheel_speed_fr, wheel_speed_rl, wheel_speed_rr,
+#define TYREFRIC_X(name, presence, unit, doc) name,
+  TYREFRIC_INPUT_SIGNALS(TYREFRIC_X)
+#undef TYREFRIC_X
 };
-inline constexpr std::size_t kSignalCount = 14;
+inline constexpr std::size_t kSignalCount = 0
+#define TYREFRIC_X(name, presence, unit, doc) +1
+    TYREFRIC_INPUT_SIGNALS(TYREFRIC_X)
+#undef TYREFRIC_X
+    ;
+static_assert(kSignalCount <= 32, "stale_signals is a 32-bit mask");
 inline constexpr std::uint32_t signal_bit(Signal s) noexcept { return 1u << static_cast<unsigned>(s); }
 const char* to_string(Signal s) noexcept;
 
-// One sample of the physical signals (SI, ISO 8855; METHOD.md 1) plus the hooks a supervision
-// layer (CAN timeouts, sensor diagnostics) uses to mark signals stale.
+namespace detail {
+// Default of an input field: required inputs 0, optional ones NaN (= not available).
+inline constexpr double kInputDefault_required = 0.0;
+inline constexpr double kInputDefault_optional = std::numeric_limits<double>::quiet_NaN();
+}  // namespace detail
+
+// One sample of the physical signals (SI, ISO 8855; METHOD.md 1; one field per row of
+// TYREFRIC_INPUT_SIGNALS: t [s], steering_wheel_angle [rad], ay [m/s^2], yaw_rate [rad/s],
+// vx_sensor/vy_sensor [m/s], tie_rod_force_fl/fr [N, tension > 0], arm_angle_fl/fr [rad, bump > 0],
+// optional wheel_speed_* [rad/s] and drive_torque [N m], NaN = not available) plus the hooks a
+// supervision layer (CAN timeouts, sensor diagnostics) uses to mark signals stale.
 struct SensorSample {
-  double t = 0.0;                     // time stamp [s]
-  double steering_wheel_angle = 0.0;  // [rad]
-  double ay = 0.0;                    // lateral acceleration at the CG [m/s^2]
-  double yaw_rate = 0.0;              // [rad/s]
-  double vx_sensor = 0.0;             // optical sensor, longitudinal [m/s]
-  double vy_sensor = 0.0;             // optical sensor, lateral [m/s]
-  double tie_rod_force_fl = 0.0;      // tension > 0 [N]
-  double tie_rod_force_fr = 0.0;      // tension > 0 [N]
-  double arm_angle_fl = 0.0;          // bump > 0 [rad]
-  double arm_angle_fr = 0.0;          // bump > 0 [rad]
-  // Optional wheel speeds [rad/s]; NaN = not available. Accepted, not used by this estimator.
-  double wheel_speed_fl = std::numeric_limits<double>::quiet_NaN();
-  double wheel_speed_fr = std::numeric_limits<double>::quiet_NaN();
-  double wheel_speed_rl = std::numeric_limits<double>::quiet_NaN();
-  double wheel_speed_rr = std::numeric_limits<double>::quiet_NaN();
-  // Optional drive (+) / brake (-) torque at the front axle [N m]; NaN = not available. Used only
-  // by the longitudinal-slip monitor (the pure-lateral model is invalid under torque).
-  double drive_torque = std::numeric_limits<double>::quiet_NaN();
+#define TYREFRIC_X(name, presence, unit, doc) double name = detail::kInputDefault_##presence;
+  TYREFRIC_INPUT_SIGNALS(TYREFRIC_X)
+#undef TYREFRIC_X
   std::uint32_t stale_signals = 0;             // bit signal_bit(s) set: signal s is stale
   std::array<double, kSignalCount> age_s{};    // age of each signal's value [s]; > timeout = stale
 };
 
+// One front wheel's friction state: one field per row of TYREFRIC_WHEEL_OUTPUTS (units and
+// meaning there), plus the flag word.
 struct WheelState {
-  double fz = 0.0;                        // wheel load [N]
-  double fy = 0.0;                        // lateral force (bicycle model, split by load) [N]
-  double mz_total = 0.0;                  // M_tot about the steering axis from the tie rod [N m]
-  double mz_caster = 0.0;                 // M_caster [N m]
-  double mz_vertical = 0.0;               // Fz moment at C (0 unless enabled) [N m]
-  double mz_pneumatic = 0.0;              // M_pneu = M_tot - M_caster (- M_vertical) [N m]
-  double mz_tyre = 0.0;                   // Mz = M_pneu / e_z [N m]
-  double half_contact_length = 0.0;       // a used by the inversion [m]
-  double trail = 0.0;                     // t = -Mz/Fy [m]
-  double adhesion_fraction = 0.0;         // lambda [-]
-  double transition_point = 0.0;          // x_t [m]
-  double mu_used = 0.0;                   // |Fy|/Fz [-]
-  double mu_potential_mz = 0.0;           // per sample, Mz route [-]
-  double mu_potential_fy = 0.0;           // per sample, Fy route [-]
-  double mu_potential_sample_std = 0.0;   // per-sample sigma [-]
-  double mu_potential = 0.0;              // fused [-]
-  double mu_potential_std = 0.0;          // fused sigma [-]
-  double time_since_update = 0.0;         // since the fused estimate last took a sample [s]
-  double mu_available = 0.0;              // fused mu_potential - mu_used [-]
-  double caster = 0.0;                    // [rad]
-  double kingpin = 0.0;                   // [rad]
-  double tie_rod_lever_arm = 0.0;         // [m]
-  double zero_slip_trail_learned = 0.0;   // learned t0 at this load, 0 = none [m]
+#define TYREFRIC_X(name, unit, can_signal, doc) double name = 0.0;
+  TYREFRIC_WHEEL_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
   std::uint32_t flags = 0;                // Flag bits
 };
 
+// Vehicle-level state: one field per row of TYREFRIC_VEHICLE_OUTPUTS.
 struct VehicleState {
-  double steering_angle = 0.0;    // delta [rad]
-  double vx = 0.0;                // CG [m/s]
-  double vy = 0.0;                // CG [m/s]
-  double sideslip_angle = 0.0;    // beta [rad]
-  double slip_angle_front = 0.0;  // alpha_F [rad]
-  double slip_angle_rear = 0.0;   // alpha_R [rad]
-  double fy_front = 0.0;          // Fy_F [N]
-  double fy_rear = 0.0;           // Fy_R [N]
-  double yaw_acceleration = 0.0;  // r_dot [rad/s^2]
+#define TYREFRIC_X(name, unit, doc) double name = 0.0;
+  TYREFRIC_VEHICLE_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
   std::uint32_t flags = 0;        // vehicle-level Flag bits (low_speed, stale_input, input_out_of_range)
 };
 
@@ -110,6 +89,9 @@ class FrictionEstimator {
   void reset() noexcept;
 
   const EstimatorConfig& config() const noexcept { return config_; }
+  // The flags that make the fused estimate "unknown" with this configuration: kFaultFlags plus
+  // the left/right verdicts configured to block.
+  std::uint32_t fault_flags() const noexcept { return fault_flags_; }
 
  private:
   struct Wheel {

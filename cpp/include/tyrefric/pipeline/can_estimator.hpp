@@ -14,12 +14,14 @@
 #include "tyrefric/can/signal_supervisor.hpp"
 #include "tyrefric/estimator/config.hpp"
 #include "tyrefric/estimator/friction_estimator.hpp"
+#include "tyrefric/pipeline/config.hpp"
 
 namespace tyrefric::pipeline {
 
-// The one mapping from the supervisor's sample to the estimator's input: same field names
-// and units, the same bit order of the stale mask (can::Input = estimator::Signal),
-// t = t_ns·1e-9, age_s[i] = age_ns[i]·1e-9 (never received: age_ns = INT64_MAX, ~9.2e9 s).
+// The one mapping from the supervisor's sample to the estimator's input: channel i is input
+// signal i (the same bit of the stale mask), t = t_ns·1e-9, age_s[i] = age_ns[i]·1e-9 (never
+// received: age_ns = INT64_MAX, ~9.2e9 s). An optional input no mapping feeds is NaN (not
+// available), a required one 0 (and the estimator's own checks flag it).
 estimator::SensorSample to_sensor_sample(const can::SupervisedSample& supervised) noexcept;
 
 struct PipelineCounters {
@@ -30,7 +32,7 @@ struct PipelineCounters {
   std::uint64_t estimates = 0;          // estimator steps
   std::uint64_t stale_samples = 0;      // ticks with any input stale
   std::uint64_t stale_periods = 0;      // onsets: the stale mask went from clean to non-zero
-  std::array<std::uint64_t, can::kInputCount> stale_onsets{};  // per input
+  std::array<std::uint64_t, estimator::kSignalCount> stale_onsets{};  // per input
   std::vector<std::uint64_t> frames_per_bus;                    // sized at construction
   std::vector<std::uint64_t> drops_per_bus;                     // kernel drops reported per bus
 };
@@ -45,7 +47,7 @@ struct Estimate {
 class CanEstimatorPipeline {
  public:
   // Throws std::invalid_argument if the configuration has no [can] section.
-  explicit CanEstimatorPipeline(const estimator::EstimatorConfig& config);
+  explicit CanEstimatorPipeline(const PipelineConfig& config);
 
   // Runs the ticks before frame.t_ns (calling on_estimate for each), then feeds the frame.
   template <class Sink>

@@ -23,7 +23,8 @@ class WheelLoadTable {
   WheelLoadTable(std::vector<double> arm_angles, std::vector<double> loads, double valid_min, double valid_max);
 
   WheelLoad load(double arm_angle) const noexcept;
-  // Inverse (for simulation): the arm angle [rad] at which the table gives `fz` [N].
+  // Inverse (for simulation): the arm angle [rad] at which the table gives `fz` [N]; beyond
+  // the table, the edge segments extended (the simulator's sensors keep turning).
   double arm_angle(double fz) const noexcept;
 
   double valid_min() const noexcept { return valid_min_; }

@@ -20,7 +20,7 @@ import pandas as pd
 import pytest
 
 from _calibration_support import BENCH_DIR, truths
-from tyrefric.calibration import read_record, tierod
+from tyrefric.calibration import read_record, tie_rod
 
 
 def _ls_std(t: dict, n: int) -> float:
@@ -36,14 +36,14 @@ def _fft_std(t: dict, n: int) -> float:
 
 
 def test_drift_and_noise_record_recovers_sensitivity_both_ways():
-    truth = truths()["tierod_drift_noise.csv"]
-    result = tierod.calibrate(read_record(BENCH_DIR / "tierod_drift_noise.csv"))
+    truth = truths()["tie_rod_drift_noise.csv"]
+    result = tie_rod.calibrate(read_record(BENCH_DIR / "tie_rod_drift_noise.csv"))
     n = int(round(truth["duration_s"] * truth["sample_rate_hz"]))
     fit = result.primary
     assert fit.sensitivity_ls_pc_per_n == pytest.approx(truth["sensitivity_pc_per_n"], abs=4.5 * _ls_std(truth, n))
     assert fit.sensitivity_fft_pc_per_n == pytest.approx(truth["sensitivity_pc_per_n"], abs=4.5 * _fft_std(truth, n))
     # The config gets the thesis' (spectral) estimate by default.
-    assert result.parameters[tierod.SENSITIVITY_KEY] == fit.sensitivity_fft_pc_per_n
+    assert result.parameters[tie_rod.SENSITIVITY_KEY] == fit.sensitivity_fft_pc_per_n
     # Drift: std = sigma_q / sqrt(N var(t)), var(t) = T^2/12 for uniform sampling.
     drift_std = truth["charge_noise_pc"] / math.sqrt(n * truth["duration_s"] ** 2 / 12)
     assert fit.drift_pc_per_s == pytest.approx(truth["drift_pc_per_s"], abs=4.5 * drift_std)
@@ -60,13 +60,13 @@ def test_drift_and_noise_record_recovers_sensitivity_both_ways():
 
 
 def test_least_squares_method_goes_into_config_when_asked():
-    result = tierod.calibrate(read_record(BENCH_DIR / "tierod_drift_noise.csv"), method="least_squares")
-    assert result.parameters[tierod.SENSITIVITY_KEY] == result.primary.sensitivity_ls_pc_per_n
+    result = tie_rod.calibrate(read_record(BENCH_DIR / "tie_rod_drift_noise.csv"), method="least_squares")
+    assert result.parameters[tie_rod.SENSITIVITY_KEY] == result.primary.sensitivity_ls_pc_per_n
 
 
 def test_multifrequency_record_in_volts_checks_every_frequency():
-    truth = truths()["tierod_multifrequency.csv"]
-    result = tierod.calibrate(read_record(BENCH_DIR / "tierod_multifrequency.csv"),
+    truth = truths()["tie_rod_multifrequency.csv"]
+    result = tie_rod.calibrate(read_record(BENCH_DIR / "tie_rod_multifrequency.csv"),
                               amplifier_scale_pc_per_v=truth["amplifier_scale_pc_per_v"], amplifier_output_range_v=10.0)
     n = int(truth["segment_duration_s"] * truth["sample_rate_hz"])
     # Quantisation adds LSB/sqrt(12) of charge noise.
@@ -81,8 +81,8 @@ def test_multifrequency_record_in_volts_checks_every_frequency():
 
 
 def test_volts_without_amplifier_scale_is_an_error():
-    with pytest.raises(ValueError, match=r"tierod_multifrequency\.csv: column 'chain_output_v' is in volts"):
-        tierod.calibrate(read_record(BENCH_DIR / "tierod_multifrequency.csv"))
+    with pytest.raises(ValueError, match=r"tie_rod_multifrequency\.csv: column 'chain_output_v' is in volts"):
+        tie_rod.calibrate(read_record(BENCH_DIR / "tie_rod_multifrequency.csv"))
 
 
 def _synthetic(duration_s=10.0, fs=200.0, f=0.5, s=3.9, clip_pc=None, seed=5):
@@ -97,7 +97,7 @@ def _synthetic(duration_s=10.0, fs=200.0, f=0.5, s=3.9, clip_pc=None, seed=5):
 
 def test_clipping_is_detected_and_least_squares_skips_it():
     # 3.9 pC/N x 5000 N = 19500 pC peak; the rail at 16000 pC clips the tops.
-    result = tierod.calibrate(_synthetic(clip_pc=16000.0))
+    result = tie_rod.calibrate(_synthetic(clip_pc=16000.0))
     assert any("look clipped" in w for w in result.warnings)
     assert any("differ by" in w for w in result.warnings)  # the clipped spectrum reads low
     assert result.primary.sensitivity_fft_pc_per_n < 3.85
@@ -109,14 +109,14 @@ def test_amplifier_range_sets_the_clipping_limit():
     # 19500 pC against 10 V x 1900 pC/V = 19000 pC: the tops sit on the amplifier's rail.
     frame = _synthetic(clip_pc=19000.0)
     frame["chain_output_v"] = frame.pop("chain_charge_pc") / 1900.0
-    result = tierod.calibrate(frame, amplifier_scale_pc_per_v=1900.0, amplifier_output_range_v=10.0)
+    result = tie_rod.calibrate(frame, amplifier_scale_pc_per_v=1900.0, amplifier_output_range_v=10.0)
     assert any("look clipped" in w for w in result.warnings)
 
 
 def test_too_few_cycles_warns():
-    result = tierod.calibrate(_synthetic(duration_s=4.0), min_cycles=3.0)
+    result = tie_rod.calibrate(_synthetic(duration_s=4.0), min_cycles=3.0)
     assert any(re.search(r"only 2\.0\d cycles", w) for w in result.warnings)
-    assert not any("cycles" in w for w in tierod.calibrate(_synthetic(duration_s=8.0), min_cycles=3.0).warnings)
+    assert not any("cycles" in w for w in tie_rod.calibrate(_synthetic(duration_s=8.0), min_cycles=3.0).warnings)
 
 
 def test_frequency_dependent_chain_warns():
@@ -124,8 +124,8 @@ def test_frequency_dependent_chain_warns():
     high = _synthetic(f=2.0, s=3.7, seed=6)
     high["t_s"] += 10.0
     frame = pd.concat([low.assign(segment=0), high.assign(segment=1)], ignore_index=True)
-    result = tierod.calibrate(frame)
-    assert result.parameters[tierod.SENSITIVITY_KEY] == pytest.approx(3.9, abs=2e-3)
+    result = tie_rod.calibrate(frame)
+    assert result.parameters[tie_rod.SENSITIVITY_KEY] == pytest.approx(3.9, abs=2e-3)
     assert any("segment 1 at 2 Hz" in w and "frequency-dependent" in w for w in result.warnings)
 
 
@@ -133,7 +133,7 @@ def test_uneven_sampling_names_the_row():
     frame = _synthetic()
     frame.loc[100:, "t_s"] += 0.002  # a 2 ms hiccup before data row 101
     with pytest.raises(ValueError, match=r"column 't_s', row 101: sampling is not uniform"):
-        tierod.calibrate(frame)
+        tie_rod.calibrate(frame)
 
 
 def _two_tone(s_low, s_high, seed=7):
@@ -146,22 +146,22 @@ def _two_tone(s_low, s_high, seed=7):
 
 
 def test_multisine_components_are_checked():
-    flat = tierod.calibrate(_two_tone(3.9, 3.9))
+    flat = tie_rod.calibrate(_two_tone(3.9, 3.9))
     # Noise on the 2000 N tone's ratio: 20 pC x sqrt(6/2000) / (3.9 x 2000 N) = 1.4e-4 relative.
     [(frequency, sensitivity)] = flat.primary.spectral_checks
     assert frequency == pytest.approx(2.0, abs=1e-3)
     assert sensitivity == pytest.approx(3.9, rel=1e-3)
     assert flat.warnings == []
-    sloped = tierod.calibrate(_two_tone(3.9, 3.7))
-    assert sloped.parameters[tierod.SENSITIVITY_KEY] == pytest.approx(3.9, rel=1e-3)
+    sloped = tie_rod.calibrate(_two_tone(3.9, 3.7))
+    assert sloped.parameters[tie_rod.SENSITIVITY_KEY] == pytest.approx(3.9, rel=1e-3)
     assert any(w.startswith("record: the 2 Hz component gives 3.7") and "frequency-dependent" in w
                for w in sloped.warnings)
 
 
 def test_runs_in_one_record_without_segments_are_still_checked():
-    truth = truths()["tierod_multifrequency.csv"]
-    frame = pd.read_csv(BENCH_DIR / "tierod_multifrequency.csv").drop(columns=["segment"])
-    result = tierod.calibrate(frame, amplifier_scale_pc_per_v=truth["amplifier_scale_pc_per_v"])
+    truth = truths()["tie_rod_multifrequency.csv"]
+    frame = pd.read_csv(BENCH_DIR / "tie_rod_multifrequency.csv").drop(columns=["segment"])
+    result = tie_rod.calibrate(frame, amplifier_scale_pc_per_v=truth["amplifier_scale_pc_per_v"])
     found = sorted([result.primary.excitation_hz] + [f for f, _ in result.primary.spectral_checks])
     # Each run is a 10 s gated tone: its peak in the 30 s Hann spectrum sits within 1/30 Hz.
     assert found == pytest.approx(truth["frequencies_hz"], abs=1.0 / 30.0)

@@ -1,8 +1,12 @@
-// Global operator new/delete of the test_pipeline binary, counting every allocation (own
-// translation unit, so the optimiser does not see malloc/free pairs across the replacement).
+// Global operator new/delete of the test binaries that check the real-time path allocates
+// nothing (test_estimator, test_pipeline, test_tyre: linked in by tests/cpp/CMakeLists.txt),
+// counting every allocation. Its own translation unit, so the optimiser does not see
+// malloc/free pairs across the replacement.
 #include <atomic>
 #include <cstdlib>
 #include <new>
+
+#include "allocation_counter.hpp"
 
 namespace tyrefric::testing {
 std::atomic<long> g_allocations{0};

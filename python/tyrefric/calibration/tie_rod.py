@@ -38,11 +38,12 @@ from tyrefric.calibration._io import (
     as_record,
     finish_command,
     new_figure,
-    read_config_value,
     read_record,
+    validated_config,
 )
 
-NAME = "tierod"
+NAME = "tie-rod"
+ALIASES = ("tierod",)  # the earlier spelling, still accepted on the command line
 SENSITIVITY_KEY = ("sensors", "tie_rod", "load_washer_sensitivity_pc_per_n")
 SCALE_KEY = ("sensors", "tie_rod", "amplifier_scale_pc_per_v")
 RANGE_KEY = ("sensors", "tie_rod", "amplifier_output_range_v")
@@ -383,10 +384,11 @@ def plot(result: TieRodCalibration, path: str) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    sensor = validated_config(args.config).to_dict()["sensors"]["tie_rod"]
     scale = args.amplifier_scale_pc_per_v
     if scale is None:
-        scale = read_config_value(args.config, SCALE_KEY)
-    output_range = read_config_value(args.config, RANGE_KEY)
+        scale = sensor["amplifier_scale_pc_per_v"]
+    output_range = sensor["amplifier_output_range_v"]
     result = calibrate(read_record(args.data), amplifier_scale_pc_per_v=scale, amplifier_output_range_v=output_range,
                        method=args.method, tolerance=args.tolerance, min_cycles=args.min_cycles,
                        check_peak_fraction=args.check_peak_fraction)
@@ -396,7 +398,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
-    parser = subparsers.add_parser(NAME, help="tie-rod force chain sensitivity [pC/N] (METHOD.md 7.1)",
+    parser = subparsers.add_parser(NAME, aliases=list(ALIASES), help="tie-rod force chain sensitivity [pC/N] (METHOD.md 7.1)",
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common_arguments(parser)
     parser.add_argument("--method", choices=("fft", "least_squares"), default="fft",
