@@ -1,5 +1,13 @@
 cmake_minimum_required(VERSION 3.18)
-project(tyrefric VERSION 0.1.0 LANGUAGES CXX)
+# The version is written once, in pyproject.toml: scikit-build-core passes it as
+# SKBUILD_PROJECT_VERSION; a plain CMake build reads the same line.
+if(DEFINED SKBUILD_PROJECT_VERSION)
+  set(TYREFRIC_VERSION ${SKBUILD_PROJECT_VERSION})
+else()
+  file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml TYREFRIC_VERSION_LINE REGEX "^version = \"[0-9]+\\.[0-9]+\\.[0-9]+\"")
+  string(REGEX REPLACE "^version = \"([0-9.]+)\".*" "\\1" TYREFRIC_VERSION "${TYREFRIC_VERSION_LINE}")
+endif()
+project(tyrefric VERSION ${TYREFRIC_VERSION} LANGUAGES CXX)
 
 # Options (all prefixed TYREFRIC_).
 option(TYREFRIC_BUILD_PYTHON "Build the pybind11 extension tyrefric._core" OFF)
@@ -39,8 +47,11 @@ file(GLOB_RECURSE TYREFRIC_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE
 add_library(tyrefric_core ${TYREFRIC_CORE_SOURCES})
 add_library(tyrefric::core ALIAS tyrefric_core)
 set_target_properties(tyrefric_core PROPERTIES EXPORT_NAME core OUTPUT_NAME tyrefric)
+# tyrefric/version.hpp is generated (from the project version) next to the other headers.
+configure_file(cpp/include/tyrefric/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/tyrefric/version.hpp @ONLY)
 target_include_directories(tyrefric_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Private headers shared between areas (e.g. config/table_reader.hpp), not installed.
 target_include_directories(tyrefric_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
@@ -90,7 +101,8 @@ else()
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(DIRECTORY cpp/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY cpp/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "*.in" EXCLUDE)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/tyrefric/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tyrefric)
   # The bundled reference-car data, shared with the Python package.
   install(DIRECTORY python/tyrefric/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tyrefric)
   install(EXPORT tyrefricTargets NAMESPACE tyrefric:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tyrefric)

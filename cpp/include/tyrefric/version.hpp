@@ -1,8 +1,0 @@
-#pragma once
-// The library's version, for consumers that want to check at compile or run time.
-namespace tyrefric {
-inline constexpr int kVersionMajor = 0;
-inline constexpr int kVersionMinor = 1;
-inline constexpr int kVersionPatch = 0;
-inline constexpr const char* kVersionString = "0.1.0";
-}  // namespace tyrefric
