@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "tyrefric/can/checksum.hpp"
 #include "tyrefric/can/dbc.hpp"
 #include "tyrefric/can/decoder.hpp"
+#include "tyrefric/can/signal_supervisor.hpp"
 
 namespace py = pybind11;
 
@@ -314,6 +316,20 @@ void bind_can(py::module_& m) {
   m.def("expected_checksum", &expected_checksum, py::arg("kind"), py::arg("payload"), py::arg("checksum_byte"),
         py::arg("counter") = 0, py::arg("data_id") = 0, py::arg("data_id_mode") = "both",
         py::arg("data_id_list") = std::vector<unsigned>{});
+  m.def(
+      "compute_checksum",
+      [](const std::string& kind, const py::bytes& payload, std::size_t skip_byte) {
+        const std::string data = payload;
+        for (auto k : {can::ChecksumKind::none, can::ChecksumKind::xor8, can::ChecksumKind::crc8_sae_j1850}) {
+          if (kind == can::to_string(k)) {
+            return static_cast<int>(can::compute_checksum(k, reinterpret_cast<const std::uint8_t*>(data.data()),
+                                                          data.size(), skip_byte));
+          }
+        }
+        throw std::invalid_argument("checksum_kind: expected none, xor8 or crc8_sae_j1850, got '" + kind + "'");
+      },
+      py::arg("kind"), py::arg("payload"), py::arg("skip_byte"),
+      "The supervisor's checksum of payload without byte skip_byte (the checksum's own byte).");
   m.def("read_candump_frames", &read_candump_frames, py::arg("path"), py::arg("strict") = false);
   m.def("read_candump_decoded", &read_candump_decoded, py::arg("path"), py::arg("decoder"), py::arg("strict") = false);
   m.def("write_candump", &write_candump, py::arg("path"), py::arg("t_ns"), py::arg("bus"), py::arg("ids"),

@@ -10,7 +10,6 @@ import pandas as pd
 import pytest
 
 from tyrefric import brush
-from tyrefric import characteristic as tc
 from tyrefric import magic_formula as mf
 from tyrefric.calibration import characteristic as char_workflow
 from tyrefric.calibration import trail as trail_workflow
@@ -100,7 +99,8 @@ def test_characteristic_cli_writes_a_table_that_loads(tmp_path):
     assert "pacejka2006_205_60R15.tir" in section["provenance"]
     assert len(section["curve"]) == 2 * 3 * 2
     assert all(len(c["utilisation"]) == 31 for c in section["curve"])
-    loaded = char_workflow.from_config(section)
+    # The written table, as the estimator's loader reads it (the loads cover sensors.wheel_load.valid_kg).
+    loaded = char_workflow.from_config(out)
     direct = char_workflow.calibrate_source(mf.DEFAULT_PROPERTY_FILE, [1900.0, 7000.0], points=31).characteristic()
     tyre = mf.load()
     r = tyre.evaluate(np.radians([1.0, 2.0, -2.0]), 4000.0, 0.6)

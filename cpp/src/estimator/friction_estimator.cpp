@@ -39,21 +39,15 @@ void sanitize(double& v, std::uint32_t& flags) noexcept {
 }
 
 void sanitize(WheelState& w) noexcept {
-  for (double* v : {&w.fz, &w.fy, &w.mz_total, &w.mz_caster, &w.mz_vertical, &w.mz_pneumatic, &w.mz_tyre,
-                    &w.half_contact_length, &w.trail, &w.adhesion_fraction, &w.transition_point, &w.mu_used,
-                    &w.mu_potential_mz, &w.mu_potential_fy, &w.mu_potential_sample_std, &w.mu_potential,
-                    &w.mu_potential_std, &w.time_since_update, &w.mu_available, &w.caster, &w.kingpin,
-                    &w.tie_rod_lever_arm, &w.zero_slip_trail_learned, &w.mu_potential_lower, &w.slip_angle,
-                    &w.lateral_force_share}) {
-    sanitize(*v, w.flags);
-  }
+#define TYREFRIC_X(name, unit, can_signal, doc) sanitize(w.name, w.flags);
+  TYREFRIC_WHEEL_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
 }
 
 void sanitize(VehicleState& s) noexcept {
-  for (double* v : {&s.steering_angle, &s.vx, &s.vy, &s.sideslip_angle, &s.slip_angle_front, &s.slip_angle_rear,
-                    &s.fy_front, &s.fy_rear, &s.yaw_acceleration}) {
-    sanitize(*v, s.flags);
-  }
+#define TYREFRIC_X(name, unit, doc) sanitize(s.name, s.flags);
+  TYREFRIC_VEHICLE_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
 }
 
 monitors::SuiteParameters monitor_parameters(const EstimatorConfig& c) {
@@ -74,23 +68,13 @@ monitors::SuiteParameters monitor_parameters(const EstimatorConfig& c) {
 }  // namespace
 
 const char* to_string(Signal s) noexcept {
-  switch (s) {
-    case Signal::t: return "t";
-    case Signal::steering_wheel_angle: return "steering_wheel_angle";
-    case Signal::ay: return "ay";
-    case Signal::yaw_rate: return "yaw_rate";
-    case Signal::vx_sensor: return "vx_sensor";
-    case Signal::vy_sensor: return "vy_sensor";
-    case Signal::tie_rod_force_fl: return "tie_rod_force_fl";
-    case Signal::tie_rod_force_fr: return "tie_rod_force_fr";
-    case Signal::arm_angle_fl: return "arm_angle_fl";
-    case Signal::arm_angle_fr: return "arm_angle_fr";
-    case Signal::wheel_speed_fl: return "wheel_speed_fl";
-    case Signal::wheel_speed_fr: return "wheel_speed_fr";
-    case Signal::wheel_speed_rl: return "wheel_speed_rl";
-    case Signal::wheel_speed_rr: return "wheel_speed_rr";
-  }
-  return "unknown";
+  static constexpr const char* kNames[] = {
+#define TYREFRIC_X(name, presence, unit, doc) #name,
+      TYREFRIC_INPUT_SIGNALS(TYREFRIC_X)
+#undef TYREFRIC_X
+  };
+  const auto i = static_cast<std::size_t>(s);
+  return i < kSignalCount ? kNames[i] : "unknown";
 }
 
 FrictionEstimator::FrictionEstimator(const EstimatorConfig& config)
@@ -229,7 +213,7 @@ FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
       // into its own share would let a low estimate lower its force and so itself (a loop that drifts).
       const double mu_own = std::fmin(std::fmax(wheels_[i].fusion.mean(), 0.1), tuning.mu_max);
       in[i].mu = trusted_[i] ? mu_own : tuning.fusion.initial_mu;
-      in[i].cornering_stiffness = detail::interpolate(c.fz, c.values, fz[i]).value;
+      in[i].cornering_stiffness = tyrefric::detail::interpolate(c.fz, c.values, fz[i]).value;
     }
     const vehicle::LateralForceSplit split = vehicle::split_by_slip_angle(axle.front, in[0], in[1]);
     fy = split.forces;
