@@ -263,7 +263,7 @@ py::dict can_signals(const PipelineConfig& cfg) {
     py::dict d;
     d["bus"] = cfg.can->buses[m.bus].name, d["message"] = m.message, d["signal"] = m.signal;
     d["unit_factor"] = m.unit_factor, d["gain"] = m.gain, d["bias"] = m.bias;
-    d["counter"] = m.counter, d["checksum"] = m.checksum, d["checksum_kind"] = can::to_string(m.checksum_kind);
+    d["counter"] = m.counter, d["checksum"] = m.checksum, d["checksum_kind"] = can::to_string(m.checksum_spec.kind);
     d["valid_signal"] = m.valid_signal;
     out[py::str(m.name)] = d;
   }
@@ -298,7 +298,7 @@ void bind_pipeline(py::module_& m) {
         "Frame arrays (e.g. from python-can messages) through the C++ pipeline.");
   m.def("can_buses", &can_buses, py::arg("config"), "[(bus name, interface)] of [can.buses], in bus-index order.");
   py::class_<FrameStream>(m, "FrameStream", "The pipeline fed frame by frame (streaming replay).")
-      .def(py::init<const estimator::EstimatorConfig&>(), py::arg("config"))
+      .def(py::init<const PipelineConfig&>(), py::arg("config"))
       .def("push", &FrameStream::push, py::arg("t_ns"), py::arg("bus"), py::arg("id"), py::arg("extended"),
            py::arg("kind"), py::arg("fd"), py::arg("data"),
            "Feed one frame (bus = configured bus index, -1 = none); returns the estimate rows it completed.")
