@@ -66,6 +66,8 @@ py::dict coefficients_dict(const tyre::MagicFormulaCoefficients& c) {
   d["QEZ3"] = c.qez3, d["QEZ4"] = c.qez4, d["QHZ1"] = c.qhz1, d["QHZ2"] = c.qhz2, d["LFZO"] = c.lfzo;
   d["LCY"] = c.lcy, d["LMUY"] = c.lmuy, d["LEY"] = c.ley, d["LKY"] = c.lky, d["LHY"] = c.lhy;
   d["LVY"] = c.lvy, d["LTR"] = c.ltr, d["LRES"] = c.lres;
+  d["PTY1"] = c.pty1, d["PTY2"] = c.pty2, d["LSGAL"] = c.lsgal;
+  d["TYRESIDE"] = c.measured_side == tyre::TyreSide::left ? "LEFT" : "RIGHT";
   return d;
 }
 
@@ -114,7 +116,16 @@ void bind_magic_formula(py::module_& m) {
       .def("evaluate_batch", &mf_evaluate, py::arg("alpha"), py::arg("fz"), py::arg("friction_scaling"),
            "Pure lateral Fy, Mz, trails and truth mu over equal-length float64 arrays (METHOD.md 0 signs).")
       .def("friction_coefficient", &tyre::MagicFormulaTyre::friction_coefficient, py::arg("fz"),
-           py::arg("friction_scaling") = 1.0);
+           py::arg("friction_scaling") = 1.0)
+      .def(
+          "mounted_on",
+          [](const tyre::MagicFormulaTyre& t, const std::string& side) {
+            if (side != "left" && side != "right") {
+              throw std::invalid_argument("side = '" + side + "': expected 'left' or 'right'");
+            }
+            return t.mounted_on(side == "left" ? tyre::TyreSide::left : tyre::TyreSide::right);
+          },
+          py::arg("side"), "The tyre mounted on `side` ('left'/'right'): itself or its mirror image (TYRESIDE).");
 }
 
 void bind_characteristic(py::module_& m) {

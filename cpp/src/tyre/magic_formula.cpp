@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -146,6 +147,51 @@ double safe_div(double num, double den) noexcept {
   return num / den;
 }
 
+// Which equations a file's coefficients belong to. FITTYP (6/21: MF 5.2, 61/62: MF 6.1/6.2)
+// when present; otherwise PROPERTY_FILE_FORMAT, as written by tools that omit FITTYP:
+// 'PAC2002' and 'MF_05' are the MF 5.2 family, 'PAC2006', 'MF_61' and 'MF_62' the MF 6.x one.
+// MF 6.2 differs from 6.1 only in terms this evaluator does not use (pressure, combined slip,
+// turn slip), so it is evaluated with the MF 6.1 equations. When both lines are present they
+// must agree.
+MagicFormulaVersion equations_of(const TirReader& tir) {
+  std::optional<MagicFormulaVersion> from_fittyp, from_format;
+  std::string fittyp_text;
+  if (const TirEntry* f = tir.find("FITTYP")) {
+    const double fittyp = tir.required("FITTYP");
+    fittyp_text = format_double(fittyp);
+    if (fittyp == 6.0 || fittyp == 21.0) {
+      from_fittyp = MagicFormulaVersion::mf52;
+    } else if (fittyp == 61.0 || fittyp == 62.0) {
+      from_fittyp = MagicFormulaVersion::mf61;
+    } else {
+      throw std::invalid_argument(tir.source() + ":" + std::to_string(f->line) + ": FITTYP = " + fittyp_text +
+                                  ": not supported; expected 6 or 21 (MF 5.2), 61 (MF 6.1) or 62 (MF 6.2)");
+    }
+  }
+  const TirEntry* format = tir.find("PROPERTY_FILE_FORMAT");
+  if (format) {
+    const std::string v = upper(format->text);
+    if (v == "PAC2002" || v == "MF_05") {
+      from_format = MagicFormulaVersion::mf52;
+    } else if (v == "PAC2006" || v == "MF_61" || v == "MF_62") {
+      from_format = MagicFormulaVersion::mf61;
+    } else {
+      throw std::invalid_argument(tir.source() + ":" + std::to_string(format->line) + ": PROPERTY_FILE_FORMAT = '" +
+                                  format->text +
+                                  "': not supported; expected 'PAC2002' or 'MF_05' (MF 5.2 equations), "
+                                  "'PAC2006', 'MF_61' or 'MF_62' (MF 6.1 equations)");
+    }
+  }
+  if (from_fittyp && from_format && *from_fittyp != *from_format) {
+    throw std::invalid_argument(tir.source() + ": FITTYP = " + fittyp_text + " and PROPERTY_FILE_FORMAT = '" +
+                                format->text + "' name different Magic Formula versions");
+  }
+  if (from_fittyp) return *from_fittyp;
+  if (from_format) return *from_format;
+  throw std::invalid_argument(tir.source() + ": neither FITTYP nor PROPERTY_FILE_FORMAT is given (expected e.g. "
+                              "FITTYP = 61 or PROPERTY_FILE_FORMAT = 'PAC2002')");
+}
+
 }  // namespace
 
 MagicFormulaTyre::MagicFormulaTyre(const MagicFormulaCoefficients& c) : c_(c) {
@@ -181,14 +227,14 @@ MagicFormulaTyre MagicFormulaTyre::from_tir_text(const std::string& text, const 
   require_unit(tir, "FORCE", "newton");
   require_unit(tir, "ANGLE", "radian");
   MagicFormulaCoefficients c;
-  const double fittyp = tir.required("FITTYP");
-  if (fittyp == 6.0 || fittyp == 21.0) {
-    c.version = MagicFormulaVersion::mf52;
-  } else if (fittyp == 61.0) {
-    c.version = MagicFormulaVersion::mf61;
-  } else {
-    throw std::invalid_argument(source + ": FITTYP = " + format_double(fittyp) +
-                                ": expected 6 or 21 (MF 5.2) or 61 (MF 6.1)");
+  c.version = equations_of(tir);
+  if (const TirEntry* side = tir.find("TYRESIDE")) {
+    const std::string v = upper(side->text);
+    if (v != "LEFT" && v != "RIGHT") {
+      throw std::invalid_argument(source + ":" + std::to_string(side->line) + ": TYRESIDE = '" + side->text +
+                                  "': expected 'LEFT' or 'RIGHT'");
+    }
+    c.measured_side = v == "LEFT" ? TyreSide::left : TyreSide::right;
   }
   c.fnomin = tir.required("FNOMIN");
   c.unloaded_radius = tir.required("UNLOADED_RADIUS");
@@ -202,6 +248,8 @@ MagicFormulaTyre MagicFormulaTyre::from_tir_text(const std::string& text, const 
   c.pky2 = tir.required("PKY2");
   // MF 5.2 has the constant 2 in Kya (eq. 4.E25 of the 2006 edition); MF 6.1 fits it.
   c.pky4 = (c.version == MagicFormulaVersion::mf61) ? tir.required("PKY4") : 2.0;
+  c.pty1 = tir.optional("PTY1", 0.0);
+  c.pty2 = tir.optional("PTY2", 0.0);
   c.phy1 = tir.optional("PHY1", 0.0);
   c.phy2 = tir.optional("PHY2", 0.0);
   c.pvy1 = tir.optional("PVY1", 0.0);
@@ -231,11 +279,25 @@ MagicFormulaTyre MagicFormulaTyre::from_tir_text(const std::string& text, const 
   c.lvy = tir.optional("LVY", 1.0);
   c.ltr = tir.optional("LTR", 1.0);
   c.lres = tir.optional("LRES", 1.0);
+  c.lsgal = tir.optional("LSGAL", 1.0);
   try {
     return MagicFormulaTyre(c);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());
   }
+}
+
+MagicFormulaTyre MagicFormulaTyre::mounted_on(TyreSide side) const {
+  if (side == c_.measured_side) return *this;
+  // The tyre seen in the mirror y -> -y: Fy(alpha) -> -Fy(-alpha), Mz(alpha) -> -Mz(-alpha).
+  // In the pure-lateral equations that is the sign of every shift and asymmetry term (the list
+  // of Project Chrono's ChPac02Tire, restricted to the coefficients evaluated here).
+  MagicFormulaCoefficients m = c_;
+  for (double* v : {&m.pey3, &m.phy1, &m.phy2, &m.pvy1, &m.pvy2, &m.qdz6, &m.qdz7, &m.qez4, &m.qhz1, &m.qhz2}) {
+    *v = -*v;
+  }
+  m.measured_side = side;
+  return MagicFormulaTyre(m);
 }
 
 MagicFormulaTyre MagicFormulaTyre::from_tir_file(const std::string& path) {

@@ -170,8 +170,8 @@ TEST(MagicFormula, ParserRejectsBadFilesNamingTheKey) {
     s.replace(s.find(from), from.size(), to);
     return s;
   };
-  EXPECT_EQ(expect_throw_message(replace("FITTYP = 61", "FITTYP = 62")),
-            "test.tir: FITTYP = 62: expected 6 or 21 (MF 5.2) or 61 (MF 6.1)");
+  EXPECT_EQ(expect_throw_message(replace("FITTYP = 61", "FITTYP = 52")),
+            "test.tir:2: FITTYP = 52: not supported; expected 6 or 21 (MF 5.2), 61 (MF 6.1) or 62 (MF 6.2)");
   EXPECT_EQ(expect_throw_message(replace("QCZ1 = 1.18\n", "")), "test.tir: QCZ1 is missing");
   EXPECT_EQ(expect_throw_message(replace("PKY4 = 2\n", "")), "test.tir: PKY4 is missing");
   EXPECT_EQ(expect_throw_message(replace("PDY1 = -0.99", "PDY1 = abc")),
@@ -185,4 +185,84 @@ TEST(MagicFormula, ParserRejectsBadFilesNamingTheKey) {
   // MF 5.2 files need no PKY4.
   EXPECT_NO_THROW(MagicFormulaTyre::from_tir_text(replace("FITTYP = 61", "FITTYP = 6"), "t.tir"));
   EXPECT_THROW(MagicFormulaTyre::from_tir_file("/nonexistent.tir"), std::invalid_argument);
+}
+
+namespace {
+std::string test_data(const std::string& name) {
+  return std::string(TYREFRIC_SOURCE_DIR) + "/tests/data/tyres/" + name;
+}
+}  // namespace
+
+// Real property files name their equations by PROPERTY_FILE_FORMAT, often without FITTYP.
+TEST(MagicFormula, PropertyFileFormatSelectsTheEquations) {
+  const std::string body =
+      "[DIMENSION]\nUNLOADED_RADIUS = 0.313\n[VERTICAL]\nFNOMIN = 4000\n"
+      "[LATERAL_COEFFICIENTS]\nPCY1 = 1.193\nPDY1 = -0.99\nPKY1 = -14.95\nPKY2 = 2.13\nPKY4 = 2\n"
+      "[ALIGNING_COEFFICIENTS]\nQBZ1 = 8.964\nQCZ1 = 1.18\nQDZ1 = 0.1\n";
+  const auto version = [&](const std::string& model) {
+    return MagicFormulaTyre::from_tir_text("[MODEL]\n" + model + "\n" + body, "f.tir").coefficients().version;
+  };
+  EXPECT_EQ(version("PROPERTY_FILE_FORMAT = 'PAC2002'"), MagicFormulaVersion::mf52);
+  EXPECT_EQ(version("PROPERTY_FILE_FORMAT = 'MF_05'"), MagicFormulaVersion::mf52);
+  EXPECT_EQ(version("PROPERTY_FILE_FORMAT = 'PAC2006'"), MagicFormulaVersion::mf61);
+  EXPECT_EQ(version("PROPERTY_FILE_FORMAT = 'MF_61'"), MagicFormulaVersion::mf61);
+  EXPECT_EQ(version("PROPERTY_FILE_FORMAT = 'MF_62'"), MagicFormulaVersion::mf61);
+  EXPECT_EQ(version("PROPERTY_FILE_FORMAT = 'MF_62'\nFITTYP = 62"), MagicFormulaVersion::mf61);
+  EXPECT_EQ(version("PROPERTY_FILE_FORMAT = 'PAC2002'\nFITTYP = 6"), MagicFormulaVersion::mf52);
+  EXPECT_EQ(version("FITTYP = 21"), MagicFormulaVersion::mf52);
+  EXPECT_EQ(expect_throw_message("[MODEL]\nPROPERTY_FILE_FORMAT = 'PAC89'\n" + body),
+            "test.tir:2: PROPERTY_FILE_FORMAT = 'PAC89': not supported; expected 'PAC2002' or 'MF_05' (MF 5.2 "
+            "equations), 'PAC2006', 'MF_61' or 'MF_62' (MF 6.1 equations)");
+  EXPECT_EQ(expect_throw_message("[MODEL]\nPROPERTY_FILE_FORMAT = 'PAC2002'\nFITTYP = 61\n" + body),
+            "test.tir: FITTYP = 61 and PROPERTY_FILE_FORMAT = 'PAC2002' name different Magic Formula versions");
+  EXPECT_NE(expect_throw_message("[MODEL]\n" + body).find("neither FITTYP nor PROPERTY_FILE_FORMAT"),
+            std::string::npos);
+  EXPECT_NE(expect_throw_message("[MODEL]\nFITTYP = 61\nTYRESIDE = 'UP'\n" + body).find("TYRESIDE = 'UP'"),
+            std::string::npos);
+}
+
+// Project Chrono's Sedan PAC2002 file, unmodified (tests/data/tyres/SOURCES.md): no FITTYP, LFZO = 0.81.
+// MF 5.2 documentation writes the trail peak Dt = Fz (R0/FNOMIN)(QDZ1 + QDZ2 dfz) LTR; Chrono's
+// ChPac02Tire uses R0/(FNOMIN LFZO), 1/0.81 = 1.23 times larger. We follow the documentation.
+TEST(MagicFormula, SedanPac2002TrailPeakUsesR0OverFnomin) {
+  const MagicFormulaTyre tyre = MagicFormulaTyre::from_tir_file(test_data("Sedan_Pac02Tire.tir"));
+  const auto& c = tyre.coefficients();
+  EXPECT_EQ(c.version, MagicFormulaVersion::mf52);
+  EXPECT_EQ(c.measured_side, TyreSide::left);
+  EXPECT_DOUBLE_EQ(c.lfzo, 0.81);
+  const double fz = 4000.0;
+  const double fz0p = 4850.0 * 0.81;
+  const double dfz = (fz - fz0p) / fz0p;
+  const double sht = 0.0047326 + 0.0026687 * dfz;
+  const double dt = fz * (0.344 / 4850.0) * (0.093509 - 0.0092183 * dfz);  // 26.5 mm
+  // At alpha_t = 0 (alpha_ISO = atan(-Sht), i.e. our alpha = atan(Sht)) the trail is Dt cos(alpha).
+  const double alpha = std::atan(sht);
+  const auto r = tyre.evaluate(alpha, fz);
+  ASSERT_TRUE(r.valid);
+  EXPECT_NEAR(r.pneumatic_trail, dt * std::cos(alpha), 1e-12);
+  EXPECT_NEAR(dt, 0.02648, 1e-5);
+  EXPECT_NEAR(c.pty1, 2.1439, 1e-12);
+  EXPECT_NEAR(c.pty2, 1.9829, 1e-12);
+}
+
+// Mounted on the other side the tyre is its mirror image: Fy(a) -> -Fy(-a), Mz(a) -> -Mz(-a).
+TEST(MagicFormula, MountedOnTheOtherSideIsTheMirrorImage) {
+  const MagicFormulaTyre left = MagicFormulaTyre::from_tir_file(test_data("Sedan_Pac02Tire.tir"));
+  const MagicFormulaTyre right = left.mounted_on(TyreSide::right);
+  EXPECT_EQ(right.coefficients().measured_side, TyreSide::right);
+  EXPECT_DOUBLE_EQ(right.coefficients().pey3, -left.coefficients().pey3);
+  EXPECT_EQ(left.mounted_on(TyreSide::left).coefficients().pey3, left.coefficients().pey3);
+  double asymmetry = 0.0;
+  for (double a_deg : {-8.0, -3.0, -0.5, 0.0, 0.7, 2.0, 6.0}) {
+    for (double fz : {2500.0, 4850.0, 7000.0}) {
+      const auto l = left.evaluate(-deg(a_deg), fz, 0.8);
+      const auto r = right.evaluate(deg(a_deg), fz, 0.8);
+      EXPECT_NEAR(r.fy, -l.fy, 1e-9 * std::fabs(l.fy) + 1e-9);
+      EXPECT_NEAR(r.mz, -l.mz, 1e-9 * std::fabs(l.mz) + 1e-9);
+      asymmetry = std::max(asymmetry, std::fabs(left.evaluate(deg(a_deg), fz, 0.8).fy + l.fy));
+    }
+  }
+  EXPECT_GT(asymmetry, 50.0);  // the file is asymmetric, so the identity above is not trivial
+  const MagicFormulaTyre back = right.mounted_on(TyreSide::left);
+  EXPECT_DOUBLE_EQ(back.coefficients().qhz1, left.coefficients().qhz1);
 }
