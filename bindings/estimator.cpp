@@ -317,7 +317,14 @@ py::dict config_dict(const EstimatorConfig& c) {
   est["min_speed"] = e.min_speed, est["adhesion_min"] = e.adhesion_min, est["adhesion_max"] = e.adhesion_max;
   est["min_mu_used"] = e.min_mu_used, est["min_lateral_force"] = e.min_lateral_force;
   est["yaw_acceleration_cutoff_hz"] = e.yaw_acceleration_cutoff_hz, est["signal_timeout_s"] = e.signal_timeout_s;
-  est["vertical_load_moment"] = e.vertical_load_moment;
+  {
+    const auto& vl = e.vertical_load_moment;
+    est["vertical_load_moment"] = vl.mode == geometry::VerticalLoadMoment::none       ? "none"
+                                  : vl.mode == geometry::VerticalLoadMoment::absolute ? "absolute"
+                                                                                      : "relative_to_reset";
+    est["vertical_load_reset_load"] = vl.reset_load;
+    est["vertical_load_reset_arm_angle"] = vl.reset_arm_angle;
+  }
   py::dict sd;
   sd["lateral_force"] = e.input_std.lateral_force, sd["aligning_moment"] = e.input_std.aligning_moment;
   sd["wheel_load"] = e.input_std.wheel_load, sd["half_length"] = e.input_std.half_length;

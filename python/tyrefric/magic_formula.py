@@ -3,7 +3,10 @@
 The numerics are C++ (``tyrefric::tyre::MagicFormulaTyre``): one implementation for the
 simulator's truth tyre and the calibration. Slip angles follow METHOD.md section 0
 (positive alpha gives positive Fy); property files use the ISO/TYDEX slip angle of the
-opposite sign, converted inside. ``Mz = -pneumatic_trail * Fy + residual_torque``.
+opposite sign, converted inside (alpha_ISO = -alpha; Fy and Mz are the same quantities in both).
+``Mz = -pneumatic_trail * Fy + residual_torque``. Formats: FITTYP 6/21 or PROPERTY_FILE_FORMAT
+'PAC2002'/'MF_05' use the MF 5.2 equations, FITTYP 61/62 or 'PAC2006'/'MF_61'/'MF_62' the
+MF 6.1 ones. A file describes the tyre on its TYRESIDE; ``mounted_on`` gives the other side's.
 ``friction_scaling`` multiplies LMUY, so the truth friction coefficient of a sample is
 ``|PDY1 + PDY2 dfz| * LMUY * friction_scaling``.
 """
@@ -59,6 +62,16 @@ class MagicFormulaTyre:
     def coefficients(self) -> Dict[str, float]:
         """The coefficients the evaluator uses, keyed by property-file name (FITTYP 6 or 61)."""
         return dict(self._tyre.coefficients())
+
+    def mounted_on(self, side: str) -> "MagicFormulaTyre":
+        """The tyre mounted on ``side`` ("left"/"right"): itself on its TYRESIDE, else its mirror
+        image (asymmetric coefficients negated): Fy(alpha) -> -Fy(-alpha), Mz(alpha) -> -Mz(-alpha)."""
+        return MagicFormulaTyre(self._tyre.mounted_on(side), f"{self.source} ({side})")
+
+    @property
+    def measured_side(self) -> str:
+        """TYRESIDE of the file ("left" when absent)."""
+        return str(self.coefficients["TYRESIDE"]).lower()
 
     @property
     def nominal_load(self) -> float:

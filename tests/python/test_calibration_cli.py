@@ -22,7 +22,9 @@ CASES = {
     "contact-length": ("contact_length_profiles.csv", ("tyre", "footprint", "power_law_n")),
     "lever-arm": ("lever_arm_table.csv", ("tie_rod_lever_arm", "lever_arm_m")),
     "trail": ("tyre_mf_sweeps.csv", ("tyre", "zero_slip_trail", "trail_m")),
-    "characteristic": ("tyre_mf_sweeps.csv", ("tyre", "characteristic", "kind")),
+    # A .tir: the bench record's two loads (3, 5 kN) cannot cover the config's wheel-load range,
+    # and a table that does not is refused before anything is written.
+    "characteristic": ("../pacejka2006_205_60R15.tir", ("tyre", "characteristic", "kind")),
 }
 
 

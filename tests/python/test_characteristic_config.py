@@ -100,8 +100,10 @@ def mf_cornering(config, tyre, vx, radius, u_fl, u_fr, n=150, dt=0.01):
     mz = np.zeros(2)
     alpha = np.sign(fy[0]) * np.radians(np.linspace(0.0, 15.0, 6001))
     for i in range(2):
+        # The right tyre is the left one's mirror image (TYRESIDE), as on the car and in the simulator.
+        mounted = tyre.mounted_on("left" if i == 0 else "right")
         scaling = mu[i] / float(tyre.friction_coefficient(fz[i], 1.0))
-        sweep = tyre.evaluate(alpha, fz[i], scaling)
+        sweep = mounted.evaluate(alpha, fz[i], scaling)
         peak = int(np.argmax(np.abs(sweep.fy)))
         assert abs(fy[i]) < abs(sweep.fy[peak]), "utilisation beyond the tyre's peak"
         mz[i] = np.interp(abs(fy[i]), np.abs(sweep.fy[:peak + 1]), sweep.mz[:peak + 1])
@@ -121,9 +123,10 @@ def mf_cornering(config, tyre, vx, radius, u_fl, u_fr, n=150, dt=0.01):
     return frame, mu, fz
 
 
-# u per side inside the table's observable range at these loads (docs/characteristic.md):
-# Fy > 0 (left turn) 0.45 ... 0.95; Fy < 0 (right turn) starts later and ends earlier.
-CASES = [(40.0, u) for u in (0.5, 0.6, 0.7, 0.8, 0.9, 0.95)] + [(-40.0, u) for u in (0.7, 0.8, 0.85)]
+# u inside the table's observable range at these loads (docs/characteristic.md): Fy > 0 of the
+# left-mounted tyre 0.45 ... 0.95, Fy < 0 starts later and ends earlier. The right tyre is the
+# mirror image, so in either turn one front wheel works on each branch: only u on both.
+CASES = [(radius, u) for radius in (40.0, -40.0) for u in (0.6, 0.7, 0.8, 0.85)]
 
 
 @pytest.mark.parametrize("radius,u", CASES)

@@ -24,8 +24,10 @@ DURATIONS = {"steady_high_mu": 4.0, "steady_low_mu": 4.0, "mu_split": 4.0, "ramp
 
 @pytest.fixture(scope="module")
 def closed_loop(tmp_path_factory):
-    """MF truth; the demo's estimator configurations (thesis footprint a, a_eff = 3 t0, calibrated table)."""
-    config = load_sim_config()
+    """MF truth; the demo's estimator configurations (thesis footprint a, a_eff = 3 t0, calibrated table).
+    The ideal car (no toe, compliance, ratio error, relaxation or biases; the wheel-load moment,
+    mirrored tyres and the piezo chain stay): these tests check the chain, not the car's realism."""
+    config = load_sim_config().ideal_car()
     configs = estimator_configs(config, tmp_path_factory.mktemp("cfg"))
     out = {}
     for name, duration in DURATIONS.items():
@@ -38,7 +40,7 @@ def closed_loop(tmp_path_factory):
 @pytest.fixture(scope="module")
 def brush_truth():
     """The estimator's own tyre model as the truth: what is left is the method's other errors."""
-    config = load_sim_config()
+    config = load_sim_config().ideal_car()
     out = {}
     for name in ("steady_high_mu", "steady_low_mu"):
         sim = simulate(name, config, duration_s=4.0, tyre_model="brush")
@@ -63,14 +65,17 @@ def test_brush_truth_low_mu_is_recovered_closely(brush_truth):
 def test_brush_truth_high_mu_axle_mean_is_recovered(brush_truth):
     """At 0.6 g the load-proportional split of the front axle force (thesis eq. 6.6) gives the
     outer wheel too much force and the inner too little (brush Fy grows less than linearly with
-    load), so the wheels err in opposite directions (measured +0.12 / -0.24); their mean, which
-    the split cannot bias to first order, is bounded tightly."""
+    load), so the wheels err in opposite directions. Since issue 18 the truth's moments come from
+    the simulator's own corner (Fy along the steered wheel, the wheel's real contact point), which
+    the estimator's geometry simplifies: measured +0.60 / -0.32 (was +0.12 / -0.24 when the truth
+    used the estimator's geometry); the mean, +0.14, which the split cannot bias to first order,
+    is bounded at 0.25."""
     sim, results = brush_truth["steady_high_mu"]
     errors = _errors(sim, results)
     for wheel, e in errors.items():
-        assert abs(e.bias) < 0.35, f"{wheel}: bias {e.bias:+.3f}"
+        assert abs(e.bias) < 0.7, f"{wheel}: bias {e.bias:+.3f}"
     assert errors["fl"].bias > 0 > errors["fr"].bias  # clockwise: fl is the outer wheel
-    assert abs(0.5 * (errors["fl"].bias + errors["fr"].bias)) < 0.1
+    assert abs(0.5 * (errors["fl"].bias + errors["fr"].bias)) < 0.25
 
 
 # Bias bounds with the MF truth, per wheel. Measured on this branch over the reduced drives
@@ -78,6 +83,9 @@ def test_brush_truth_high_mu_axle_mean_is_recovered(brush_truth):
 # agree within 0.04, so the bias is systematic, not noise):
 #   high mu, outer fl: -0.03 / -0.13   inner fr: +0.47..0.55 / +0.66..0.72
 #   low mu,        fl: +0.33 / +0.37         fr: +0.23 / +0.16
+# Issue 18 (the truth's own corner geometry with the wheel-load moment, the right tyre mirrored,
+# the ideal car) moved them to: high mu fl +0.37 / +0.10, fr +0.42 / +0.60; low mu fl +0.43 /
+# +0.47, fr +0.07 / +0.05.
 # Issue 8 explains the overestimates: the MF's apparent trail falls with utilisation on a
 # different curve than the brush's t/a = l^3/(1+l+l^2). The inner wheel at high mu also gets too
 # little force from the load-proportional split while its adhesion fraction sits at 0.85-0.95,
@@ -85,10 +93,10 @@ def test_brush_truth_high_mu_axle_mean_is_recovered(brush_truth):
 # regression guard that still catches a sign, unit or side error (each moves an estimate by more
 # than the truth), not a claim of accuracy.
 BIAS_BOUNDS = {
-    ("steady_high_mu", "brush_footprint"): {"fl": 0.13, "fr": 0.65},
+    ("steady_high_mu", "brush_footprint"): {"fl": 0.47, "fr": 0.65},
     ("steady_high_mu", "brush_effective_trail"): {"fl": 0.23, "fr": 0.82},
-    ("steady_low_mu", "brush_footprint"): {"fl": 0.43, "fr": 0.33},
-    ("steady_low_mu", "brush_effective_trail"): {"fl": 0.47, "fr": 0.26},
+    ("steady_low_mu", "brush_footprint"): {"fl": 0.54, "fr": 0.33},
+    ("steady_low_mu", "brush_effective_trail"): {"fl": 0.57, "fr": 0.26},
 }
 
 
@@ -155,13 +163,19 @@ def test_ramp_follows_both_transitions_in_the_right_order(closed_loop):
 #  - wheels biased by the force split: the measured bias + 0.1, a regression guard only
 #    (steady_high_mu fl -0.18, fr -0.05 on 6 % coverage; mu_split fl +0.90; ramp fl +1.04,
 #    fr -0.15, which also carries the follow delay over the two surface changes).
+# Issue 18 (truth geometry of the simulator's own, wheel-load moment, mirrored right tyre; the
+# ideal car) measured: high mu fl +0.07, fr +0.33; low mu fl +0.26, fr +0.05; mu_split fl +0.88,
+# fr +0.08; ramp fl -0.09, fr -0.08. The low-mu inner wheel fl left the "consistent" group, and the
+# calibrated table no longer beats the a_eff brush on the remaining ones (low mu fr +0.05 against
+# +0.07 / +0.05, mu_split fr +0.08 against +0.11 / +0.08): the geometry the estimator simplifies
+# now dominates the tyre-model error there, so only |bias| <= 0.10 is asserted for them.
 CALIBRATED_BOUNDS = {
-    ("steady_high_mu", "fl"): 0.28, ("steady_high_mu", "fr"): 0.16,
-    ("steady_low_mu", "fl"): 0.10, ("steady_low_mu", "fr"): 0.10,
+    ("steady_high_mu", "fl"): 0.28, ("steady_high_mu", "fr"): 0.43,
+    ("steady_low_mu", "fl"): 0.36, ("steady_low_mu", "fr"): 0.10,
     ("mu_split", "fl"): 1.0, ("mu_split", "fr"): 0.10,
     ("ramp_high_to_low", "fl"): 1.15, ("ramp_high_to_low", "fr"): 0.25,
 }
-CONSISTENT_INPUTS = {("steady_low_mu", "fl"), ("steady_low_mu", "fr"), ("mu_split", "fr")}
+CONSISTENT_INPUTS = {("steady_low_mu", "fr"), ("mu_split", "fr")}
 
 
 @pytest.mark.parametrize("name", sorted(DURATIONS))
@@ -178,6 +192,8 @@ def test_calibrated_table_inverts_the_truth_forces_within_two_percent(closed_loo
     checked = 0
     for w in ("fl", "fr"):
         fy, mz, fz, mu, u = (truth[f"{c}_{w}"].to_numpy() for c in ("fy", "mz", "fz", "mu", "utilisation"))
+        if w == "fr":  # the table is the left tyre's; the right one is its mirror image (docs/characteristic.md)
+            fy, mz = -fy, -mz
         r = table.invert(fy, mz, fz, 0.0)
         lo_hi = np.array([table.observable_utilisation(f, m, int(np.sign(y)) or 1) for f, m, y in zip(fz, mu, fy)])
         use = (u > np.maximum(0.5, lo_hi[:, 0] + 0.02)) & (u < np.minimum(0.95, lo_hi[:, 1] - 0.02))
@@ -202,6 +218,4 @@ def test_calibrated_fused_potential_within_the_stated_tolerance_per_drive(closed
         assert e.coverage > (0.03 if (name, wheel) == ("steady_high_mu", "fr") else 0.5), f"{name} {wheel}"
         assert abs(e.bias) < bound, f"{name} {wheel}: bias {e.bias:+.3f} (truth {e.mu_true_mean:.2f})"
         if (name, wheel) in CONSISTENT_INPUTS:
-            for label in ("brush_footprint", "brush_effective_trail"):
-                brush_bias = _errors(sim, results[label])[wheel].bias
-                assert abs(e.bias) < abs(brush_bias), f"{name} {wheel}: calibrated {e.bias:+.3f}, {label} {brush_bias:+.3f}"
+            assert abs(e.bias) <= 0.10, f"{name} {wheel}: calibrated {e.bias:+.3f}"

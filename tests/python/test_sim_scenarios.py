@@ -37,7 +37,8 @@ def test_steady_high_mu_magnitudes(drives):
         assert truth[f"fz_{w}"].between(2000.0, 7000.0).all()
         assert truth[f"fy_{w}"].abs().between(1000.0, 4000.0).all()
         assert truth[f"mu_{w}"].between(0.85, 1.1).all()
-    m_tot = max(truth["total_moment_fl"].abs().max(), truth["total_moment_fr"].abs().max())
+    # The thesis' M_tot = M_caster + M_pneu (METHOD.md 3) leaves out the wheel load's moment.
+    m_tot = max((truth[f"total_moment_{w}"] - truth[f"vertical_moment_{w}"]).abs().max() for w in ("fl", "fr"))
     assert 120.0 <= m_tot <= 180.0
     used = 0.5 * (truth["mu_used_fl"] + truth["mu_used_fr"])
     assert used.mean() == pytest.approx(0.6, abs=0.08)
@@ -100,9 +101,11 @@ def test_sensor_values_follow_the_truth_within_their_documented_imperfections(dr
     # ay: latency 10 ms + hold <= 10 ms, noise 0.05 m/s^2 (config); the signal changes slowly
     ay_true = np.interp(t - 0.015, truth["t"], truth["ay"])
     assert np.std(s["ay"] - ay_true) < 2 * cfg["ay"]["noise_std_m_s2"] + 0.02
-    # tie rod: noise 15 N, drift since the end of the reset at -0.8 s plus a random walk (config)
+    # tie rod: relative to the true force at the reset state (piezo chain), noise 15 N, drift since
+    # the end of the reset at -0.8 s plus a random walk (config)
     tr = cfg["tie_rod"]
-    err = s["tie_rod_force_fl"] - np.interp(t - 0.001, truth["t"], truth["tie_rod_force_fl"])
+    err = (s["tie_rod_force_fl"] - np.interp(t - 0.001, truth["t"], truth["tie_rod_force_fl"])
+           + result.tie_rod_reset_force[0])
     since = t + 1.0 - tr["reset_duration_s"]
     drift = tr["drift_n_per_s"] * since
     bound = 5 * tr["noise_std_n"] + 4 * tr["drift_random_walk_n_per_sqrt_s"] * np.sqrt(since[-1]) + 5.0

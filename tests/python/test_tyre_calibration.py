@@ -93,7 +93,7 @@ def test_trail_cli_from_tir_writes_config_and_plot(tmp_path):
 def test_characteristic_cli_writes_a_table_that_loads(tmp_path):
     out, png = tmp_path / "out.toml", tmp_path / "char.png"
     assert _run(char_workflow.register, ["characteristic", str(mf.DEFAULT_PROPERTY_FILE), "--config", str(CONFIG),
-                                         "-o", str(out), "--plot", str(png), "--loads", "3000,5000",
+                                         "-o", str(out), "--plot", str(png), "--loads", "1900,7000",
                                          "--points", "31"]) == 0
     section = tomllib.loads(out.read_text())["tyre"]["characteristic"]
     assert section["kind"] == "table"
@@ -101,7 +101,7 @@ def test_characteristic_cli_writes_a_table_that_loads(tmp_path):
     assert len(section["curve"]) == 2 * 3 * 2
     assert all(len(c["utilisation"]) == 31 for c in section["curve"])
     loaded = char_workflow.from_config(section)
-    direct = char_workflow.calibrate_source(mf.DEFAULT_PROPERTY_FILE, [3000.0, 5000.0], points=31).characteristic()
+    direct = char_workflow.calibrate_source(mf.DEFAULT_PROPERTY_FILE, [1900.0, 7000.0], points=31).characteristic()
     tyre = mf.load()
     r = tyre.evaluate(np.radians([1.0, 2.0, -2.0]), 4000.0, 0.6)
     a, b = loaded.invert(r.fy, r.mz, 4000.0), direct.invert(r.fy, r.mz, 4000.0)

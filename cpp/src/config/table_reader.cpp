@@ -59,6 +59,11 @@ std::string TableReader::path(std::string_view key) const {
 
 bool TableReader::has(std::string_view key) const { return table_->contains(key); }
 
+bool TableReader::holds_boolean(std::string_view key) const {
+  const toml::node* node = table_->get(key);
+  return node && node->is_boolean();
+}
+
 void TableReader::fail(std::string_view key, const std::string& message) const {
   throw ConfigError(path(key), message);
 }

@@ -28,6 +28,7 @@ class TableReader {
   std::string path(std::string_view key) const;  // "prefix.key"
   const std::string& prefix() const noexcept { return prefix_; }
   bool has(std::string_view key) const;
+  bool holds_boolean(std::string_view key) const;  // present and a TOML boolean
   [[noreturn]] void fail(std::string_view key, const std::string& message) const;
 
   double number(std::string_view key);                   // required; integers accepted

@@ -238,7 +238,18 @@ TuningConfig read_tuning(TableReader r) {
   t.min_lateral_force = r.positive("min_lateral_force_n");
   t.yaw_acceleration_cutoff_hz = r.positive("yaw_acceleration_cutoff_hz");
   t.signal_timeout_s = r.positive("signal_timeout_s");
-  t.vertical_load_moment = r.boolean_or("vertical_load_moment", false);
+  // "none" | "absolute" | "relative_to_reset"; the booleans of schema 1 files mean none / absolute.
+  if (r.holds_boolean("vertical_load_moment")) {
+    t.vertical_load_moment.mode = r.boolean_or("vertical_load_moment", false) ? geometry::VerticalLoadMoment::absolute
+                                                                              : geometry::VerticalLoadMoment::none;
+  } else {
+    const std::string mode = r.choice_or("vertical_load_moment", {"none", "absolute", "relative_to_reset"}, "none");
+    t.vertical_load_moment.mode = mode == "absolute"            ? geometry::VerticalLoadMoment::absolute
+                                  : mode == "relative_to_reset" ? geometry::VerticalLoadMoment::relative_to_reset
+                                                                : geometry::VerticalLoadMoment::none;
+  }
+  // Load at the piezo chain's reset (driving straight); < 0: the static front wheel load.
+  t.vertical_load_moment.reset_load = r.number_in_or("vertical_load_reset_load_n", 0.0, 1e5, -1.0);
   {
     TableReader s = r.table("input_std");
     t.input_std.lateral_force = s.positive("lateral_force_n");
@@ -360,6 +371,19 @@ EstimatorConfig config_from_document(const toml::table& root, std::string source
   cfg.tyre = read_tyre(r.table("tyre"));
   read_sensors(r.table("sensors"), cfg);
   cfg.estimator = read_tuning(r.table("estimator"));
+  {
+    // The piezo chain's reset state: straight ahead at the static front wheel load unless configured.
+    geometry::VerticalLoadMomentModel& vl = cfg.estimator.vertical_load_moment;
+    if (vl.reset_load < 0.0) {
+      const vehicle::VehicleParameters& v = cfg.vehicle;
+      vl.reset_load = v.mass * vehicle::kStandardGravity * v.cg_to_rear_axle / (2.0 * v.wheelbase());
+    }
+    if (cfg.wheel_load.source == WheelLoadSource::arm_angle_table) {
+      vl.reset_arm_angle = vehicle::WheelLoadTable(cfg.wheel_load.arm_angles, cfg.wheel_load.loads,
+                                                   cfg.wheel_load.valid_min, cfg.wheel_load.valid_max)
+                               .arm_angle(vl.reset_load);
+    }
+  }
   if (r.has("can")) {
     r.skip("can");
     const toml::table* can = root["can"].as_table();

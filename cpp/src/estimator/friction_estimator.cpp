@@ -289,7 +289,11 @@ FrictionEstimator::WheelStage FrictionEstimator::invert_wheel(Wheel& w, double t
 
   WheelStage stage;
   stage.moments = m;
-  stage.inversion = inversion_.invert(fy, m.tyre, fz, a);  // METHOD.md 6
+  // A calibrated table describes the tyre mounted on the left; the right tyre is its mirror
+  // image (TYRESIDE), T_right(u; sign) = T_left(u; -sign), so the right wheel reads it mirrored.
+  // The brush is symmetric, so this changes nothing there.
+  const double mirror = w.kinematics.axis().side() == geometry::Side::right ? -1.0 : 1.0;
+  stage.inversion = inversion_.invert(mirror * fy, mirror * m.tyre, fz, a);  // METHOD.md 6
   stage.half_length = a;
   stage.learned_t0 = learned_t0;
   stage.flags = flags | stage.inversion.flags;

@@ -9,9 +9,16 @@ constexpr double kMinLeverArm = 1e-3;     // [m]
 }  // namespace
 
 CornerKinematics::CornerKinematics(const SuspensionHardPoints& points, Side side,
-                                   std::optional<LeverArmTable> lever_arm_table, bool vertical_load_moment)
+                                   std::optional<LeverArmTable> lever_arm_table,
+                                   VerticalLoadMomentModel vertical_load_moment)
     : rod_(SteeringAxisGeometry(points, side)), lever_table_(std::move(lever_arm_table)),
-      vertical_(vertical_load_moment) {}
+      vertical_(vertical_load_moment) {
+  if (vertical_.mode == VerticalLoadMoment::relative_to_reset) {
+    const SteeringAxisPose pose = axis().pose(vertical_.reset_arm_angle);
+    reset_vertical_moment_ = moment_about_axis(pose, axis().contact_point(pose, 0.0),
+                                               Eigen::Vector3d(0.0, 0.0, vertical_.reset_load));
+  }
+}
 
 CornerMoments CornerKinematics::external_moments(double fy, double fz, double steer, double arm_angle) const noexcept {
   CornerMoments m;
@@ -32,7 +39,9 @@ CornerMoments CornerKinematics::external_moments(double fy, double fz, double st
   m.valid = m.valid && std::fabs(m.lever_arm) >= kMinLeverArm && pose.axis.z() >= kMinAxisVertical;
   const Eigen::Vector3d c = axis().contact_point(pose, steer);
   m.caster = moment_about_axis(pose, c, Eigen::Vector3d(0.0, fy, 0.0));  // METHOD.md 3, caster part
-  if (vertical_) m.vertical = moment_about_axis(pose, c, Eigen::Vector3d(0.0, 0.0, fz));
+  if (vertical_.mode != VerticalLoadMoment::none) {
+    m.vertical = moment_about_axis(pose, c, Eigen::Vector3d(0.0, 0.0, fz)) - reset_vertical_moment_;
+  }
   return m;
 }
 

@@ -110,10 +110,12 @@ def sweeps_from_tir(path: PathLike, loads: Sequence[float], friction_scalings: S
                     max_slip_deg: float = 20.0, step_deg: float = 0.02,
                     scaling_coefficients: Optional[Mapping[str, float]] = None) -> List[Sweep]:
     """Evaluate a property file (with ``scaling_coefficients`` overriding its LTR, LRES, ...)
-    over slip angle at each load and friction scaling."""
+    over slip angle at each load and friction scaling, as the tyre mounted on the LEFT (the
+    file's own tyre when TYRESIDE is 'LEFT', else its mirror image): a characteristic describes
+    the left tyre and the estimator reads it mirrored for the right one (docs/characteristic.md)."""
     from tyrefric.magic_formula import load as load_tir
 
-    tyre = load_tir(path, scaling_coefficients)
+    tyre = load_tir(path, scaling_coefficients).mounted_on("left")
     alpha = np.radians(np.arange(-max_slip_deg, max_slip_deg + 0.5 * step_deg, step_deg))
     sweeps = []
     for s in friction_scalings:
@@ -127,9 +129,11 @@ def sweeps_from_tir(path: PathLike, loads: Sequence[float], friction_scalings: S
 
 
 def write_config_copy(config_in: PathLike, output: Optional[PathLike], in_place: bool,
-                      edit: Callable[[object], None]) -> pathlib.Path:
+                      edit: Callable[[object], None],
+                      validate: Optional[Callable[[pathlib.Path], None]] = None) -> pathlib.Path:
     """Apply ``edit`` to a tomlkit document of ``config_in`` and write it to ``output`` (never
-    overwriting an existing file) or back to the input with ``in_place``."""
+    overwriting an existing file) or back to the input with ``in_place``. ``validate(path)`` runs
+    on the finished temporary file before it replaces the target; if it raises, nothing is written."""
     import tomlkit
 
     source = pathlib.Path(config_in)
@@ -150,6 +154,8 @@ def write_config_copy(config_in: PathLike, output: Optional[PathLike], in_place:
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(tomlkit.dumps(document))
+        if validate is not None:
+            validate(pathlib.Path(tmp))
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):

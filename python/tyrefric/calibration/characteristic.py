@@ -304,8 +304,33 @@ def parse_scaling(text: Optional[str]) -> Dict[str, float]:
     return out
 
 
+def covering_loads(valid_min_n: float, valid_max_n: float) -> List[float]:
+    """Loads for a characteristic table covering the wheel-load sensor's valid range: the range's
+    ends rounded outwards (down to 100 N, up to 1000 N) and the whole kilonewtons between."""
+    lo = 100.0 * np.floor(valid_min_n / 100.0)
+    hi = 1000.0 * np.ceil(valid_max_n / 1000.0)
+    inner = [k * 1000.0 for k in range(int(np.floor(lo / 1000.0 + 0.5)) + 1, int(hi / 1000.0))]
+    return [float(lo)] + inner + [float(hi)]
+
+
+def _validate_with_estimator_loader(path: pathlib.Path) -> None:
+    """The written config must load in the estimator (the table covers its wheel-load range, ...)."""
+    from tyrefric.config import ConfigError, load_config
+
+    try:
+        load_config(path)
+    except ConfigError as e:
+        raise TyreBenchError(f"the calibrated config would not load: {e}") from None
+
+
 def _run(args: argparse.Namespace) -> int:
     loads = [float(v) for v in args.loads.split(",")] if args.loads else None
+    if loads is None and pathlib.Path(args.data).suffix.lower() == ".tir":
+        # Default grid: the estimator needs the table over the config's valid wheel-load range.
+        from tyrefric.config import load_config
+
+        valid = load_config(args.config).to_dict()["sensors"]["wheel_load"]["valid"]
+        loads = covering_loads(valid[0], valid[1])
     scalings = [float(v) for v in args.friction_scalings.split(",")]
     result = calibrate_source(args.data, loads, scalings, scaling_coefficients=parse_scaling(args.tir_scaling),
                               points=args.points, mu_tolerance=args.mu_tolerance, min_slope=args.min_slope)
@@ -315,7 +340,8 @@ def _run(args: argparse.Namespace) -> int:
     def edit(document) -> None:
         table_of(document, "tyre")["characteristic"] = table
 
-    written = write_config_copy(args.config, args.output, args.in_place, edit)
+    written = write_config_copy(args.config, args.output, args.in_place, edit,
+                                validate=_validate_with_estimator_loader)
     print(f"wrote {written}")
     if args.plot:
         plot(result, args.plot)
@@ -328,7 +354,8 @@ def register(subparsers) -> None:
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common_arguments(parser, data_help="bench record (CSV/Parquet) or a .tir property file",
                          plot_help="save a PNG of T per load with the brush curve")
-    parser.add_argument("--loads", metavar="FZ1,FZ2,...", help=".tir only: loads [N] (default FNOMIN x 0.5...1.5)")
+    parser.add_argument("--loads", metavar="FZ1,FZ2,...",
+                        help=".tir only: loads [N] (default: covering the config's valid wheel-load range)")
     parser.add_argument("--friction-scalings", default="0.3,0.6,1.0", metavar="S1,S2,...",
                         help=".tir only: LMUY multipliers (default 0.3,0.6,1.0)")
     parser.add_argument("--tir-scaling", metavar="NAME=V,...",

@@ -4,6 +4,9 @@
 the truth, the sensor-level DataFrame (METHOD.md 1 columns) and the CAN frames of the four
 buses (``SimResult.write`` saves sensors.csv, truth.csv and a candump log). The chain is
 described in ``docs/simulation.md``; every number is in ``data/sim_golf_mk5.toml``.
+The steering-axis moments are the simulator's own (``sim.corner``), not the estimator's
+geometry. ``load_sim_config().with_truth_tyre(path)`` selects a ``.tir`` as the truth,
+``sim.truth_tyre.worn_property_text(text)`` makes its worn variant.
 """
 
 from tyrefric.sim.config import SimConfig, load_sim_config

@@ -8,6 +8,7 @@ value raises ``ValueError`` naming the key path, the value and the expectation.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import pathlib
 from dataclasses import dataclass, field
@@ -73,6 +74,17 @@ class _Table:
             raise ValueError(f"{self._key(key)} = {value!r}: expected {expected}")
         return value
 
+    def boolean(self, key: str, *, default: Any = None) -> bool:
+        self.used.add(key)
+        if key not in self.data:
+            if default is None:
+                raise ValueError(f"{self._key(key)}: missing (expected true or false)")
+            return bool(default)
+        value = self.data[key]
+        if not isinstance(value, bool):
+            raise ValueError(f"{self._key(key)} = {value!r}: expected true or false")
+        return value
+
     def numbers(self, key: str, default: Any = None) -> Tuple[float, ...]:
         self.used.add(key)
         if key not in self.data:
@@ -106,6 +118,24 @@ class TruthTyreConfig:
     brush_reference_load_n: float
     trail_scaling: float = 1.0              # MF LTR [-]
     residual_torque_scaling: float = 1.0    # MF LRES [-]
+    # Mount the file's tyre on its TYRESIDE and its mirror image on the other side (as MF tools do);
+    # False: the same coefficients on both sides.
+    mirror_other_side: bool = True
+    # First-order slip-angle lag (Pacejka 2006 ch. 7): "property_file" (PTY1/PTY2 of a MF 5.2 file,
+    # else relaxation_length_m), "fixed" (relaxation_length_m) or "off".
+    relaxation: str = "off"
+    relaxation_length_m: float = 0.45
+
+
+@dataclass(frozen=True)
+class ChassisConfig:
+    """Where the true car differs from the configured one (what the estimator is told). Every
+    entry's "off" value is the default, so a configuration without [chassis] is the ideal car."""
+
+    toe_in_rad: Tuple[float, float] = (0.0, 0.0)   # static toe-in per front wheel (fl, fr) [rad]
+    compliance_steer_rad_per_n: float = 0.0        # steer change per unit lateral force, out of the turn [rad/N]
+    steering_ratio_error_fraction: float = 0.0     # true ratio = configured * (1 + this) [-]
+    wheel_load_moment: bool = False                # the wheel load's moment about the steering axis in the truth
 
 
 @dataclass(frozen=True)
@@ -138,6 +168,27 @@ class SimConfig:
     driver: DriverConfig
     sensors: Dict[str, Dict[str, Any]]      # per sensor: validated numbers (SI)
     buses: Dict[str, BusConfig] = field(default_factory=dict)
+    chassis: ChassisConfig = field(default_factory=ChassisConfig)
+
+    def ideal_car(self, wheel_load_moment: bool = True) -> "SimConfig":
+        """This configuration without the true car's deviations: no toe, compliance steer or
+        steering-ratio error, no tyre relaxation, no sensor biases (noise, drift, the piezo reset,
+        quantisation and the buses stay). ``wheel_load_moment`` keeps the physical jacking moment."""
+        sensors = {name: {k: (0.0 if k.startswith("bias") else v) for k, v in values.items()}
+                   for name, values in self.sensors.items()}
+        return dataclasses.replace(self, chassis=ChassisConfig(wheel_load_moment=wheel_load_moment), sensors=sensors,
+                                   truth_tyre=dataclasses.replace(self.truth_tyre, relaxation="off"))
+
+    def with_truth_tyre(self, property_file, *, trail_scaling: float = 1.0,
+                        residual_torque_scaling: float = 1.0) -> "SimConfig":
+        """This configuration with the Magic Formula truth tyre from ``property_file`` (a .tir
+        path), its scaling coefficients as the file has them unless given."""
+        path = pathlib.Path(property_file)
+        if not path.is_file():
+            raise ValueError(f"truth_tyre.property_file = {str(path)!r}: file not found")
+        tyre = dataclasses.replace(self.truth_tyre, model="magic_formula", property_file=path,
+                                   trail_scaling=trail_scaling, residual_torque_scaling=residual_torque_scaling)
+        return dataclasses.replace(self, truth_tyre=tyre)
 
 
 # Sensor keys and their allowed ranges (all SI); values are documented in the TOML.
@@ -147,11 +198,14 @@ _SENSOR_KEYS: Dict[str, Dict[str, Tuple[float, float]]] = {
     "yaw_rate": {"noise_std_rad_s": (0, 0.5), "bias_rad_s": (-0.5, 0.5)},
     "wheel_speed": {"noise_std_rad_s": (0, 5)},
     "optical_velocity": {"noise_std_m_s": (0, 2), "bias_m_s": (-2, 2)},
-    "tie_rod": {"noise_std_n": (0, 1000), "drift_n_per_s": (-1000, 1000),
+    "tie_rod": {"noise_std_n": (0, 1000), "drift_n_per_s": (-1000, 1000), "bias_n": (-5000, 5000),
                 "drift_random_walk_n_per_sqrt_s": (0, 1000), "clip_v": (0.1, 100), "reset_duration_s": (0, 10)},
-    "arm_angle": {"noise_std_rad": (0, 0.1), "adc_bits": (4, 24), "adc_full_scale_v": (0.1, 100)},
+    "arm_angle": {"noise_std_rad": (0, 0.1), "adc_bits": (4, 24), "adc_full_scale_v": (0.1, 100),
+                  "bias_rad": (-0.2, 0.2)},
 }
 _BUS_NAMES = ("vehicle", "optical", "tie_rod", "arm_angle")
+# Sensor keys that may be absent (then 0: no bias).
+_OPTIONAL_SENSOR_KEYS = {("tie_rod", "bias_n"), ("arm_angle", "bias_rad")}
 
 
 def _read_vehicle_config(path: pathlib.Path) -> Dict[str, Any]:
@@ -203,6 +257,9 @@ def load_sim_config(path: PathLike = DEFAULT_SIM_CONFIG) -> SimConfig:
         brush_reference_load_n=tyre.number("brush_reference_load_n", minimum=0.0, maximum=3e4, strict_minimum=True),
         trail_scaling=tyre.number("trail_scaling", minimum=0.0, maximum=5.0, strict_minimum=True),
         residual_torque_scaling=tyre.number("residual_torque_scaling", minimum=0.0, maximum=5.0),
+        mirror_other_side=tyre.boolean("mirror_other_side", default=True),
+        relaxation=tyre.string("relaxation", choices=("property_file", "fixed", "off"), default="off"),
+        relaxation_length_m=tyre.number("relaxation_length_m", minimum=0.01, maximum=5.0, default=0.45),
     )
     tyre.finish()
 
@@ -220,8 +277,11 @@ def load_sim_config(path: PathLike = DEFAULT_SIM_CONFIG) -> SimConfig:
     sensors: Dict[str, Dict[str, Any]] = {}
     for name, keys in _SENSOR_KEYS.items():
         table = sens.table(name)
-        values: Dict[str, Any] = {k: table.number(k, minimum=lo, maximum=hi) for k, (lo, hi) in keys.items()}
+        values: Dict[str, Any] = {
+            k: table.number(k, minimum=lo, maximum=hi, default=0.0 if (name, k) in _OPTIONAL_SENSOR_KEYS else None)
+            for k, (lo, hi) in keys.items()}
         if name == "tie_rod":
+            values["chain"] = table.string("chain", choices=("piezo", "strain_gauge"), default="piezo")
             values["reset_times_s"] = table.numbers("reset_times_s")
             if not values["reset_times_s"]:
                 raise ValueError("sensors.tie_rod.reset_times_s: expected at least one reset time (the run starts with a reset)")
@@ -232,6 +292,19 @@ def load_sim_config(path: PathLike = DEFAULT_SIM_CONFIG) -> SimConfig:
         table.finish()
         sensors[name] = values
     sens.finish()
+
+    chassis = ChassisConfig()
+    if root.has("chassis"):
+        ch = root.table("chassis")
+        chassis = ChassisConfig(
+            toe_in_rad=(ch.number("toe_in_fl_rad", minimum=-0.05, maximum=0.05, default=0.0),
+                        ch.number("toe_in_fr_rad", minimum=-0.05, maximum=0.05, default=0.0)),
+            compliance_steer_rad_per_n=ch.number("compliance_steer_rad_per_n", minimum=0.0, maximum=1e-4, default=0.0),
+            steering_ratio_error_fraction=ch.number("steering_ratio_error_fraction", minimum=-0.3, maximum=0.3,
+                                                    default=0.0),
+            wheel_load_moment=ch.boolean("wheel_load_moment", default=False),
+        )
+        ch.finish()
 
     bus_table = root.table("buses")
     buses = {}
@@ -251,4 +324,5 @@ def load_sim_config(path: PathLike = DEFAULT_SIM_CONFIG) -> SimConfig:
         source=path, vehicle_config_path=vehicle_path, vehicle=_read_vehicle_config(vehicle_path),
         step_s=step_s, preroll_s=preroll_s, output_rate_hz=output_rate_hz,
         resistance=resistance, truth_tyre=truth_tyre, driver=driver, sensors=sensors, buses=buses,
+        chassis=chassis,
     )

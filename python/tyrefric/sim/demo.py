@@ -51,10 +51,9 @@ def zero_slip_trail_table(sim_config: SimConfig, loads_n: Sequence[float] = (150
 def calibration_loads(valid_min_n: float, valid_max_n: float) -> List[float]:
     """Loads for the characteristic table covering the wheel-load sensor's valid range: the range's
     ends rounded outwards (down to 100 N, up to 1000 N) and the whole kilonewtons between."""
-    lo = 100.0 * np.floor(valid_min_n / 100.0)
-    hi = 1000.0 * np.ceil(valid_max_n / 1000.0)
-    inner = [k * 1000.0 for k in range(int(np.floor(lo / 1000.0 + 0.5)) + 1, int(hi / 1000.0))]
-    return [float(lo)] + inner + [float(hi)]
+    from tyrefric.calibration.characteristic import covering_loads
+
+    return covering_loads(valid_min_n, valid_max_n)
 
 
 def calibrated_characteristic(sim_config: SimConfig):

@@ -10,13 +10,15 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import pandas as pd
 
+from tyrefric.config import load_config
 from tyrefric.sim import buses as busmod
 from tyrefric.sim import sensors as sn
 from tyrefric.sim.config import SimConfig, load_sim_config
 from tyrefric.sim.scenarios import SCENARIOS, Scenario
-from tyrefric.sim.steering import SteeringGeometryForward, arm_angle_from_wheel_load, reset_baseline
+from tyrefric.sim.corner import CornerModel, corners_from_config
+from tyrefric.sim.steering import arm_angle_from_wheel_load
 from tyrefric.sim.truth_tyre import make_truth_tyre
-from tyrefric.sim.vehicle import GRAVITY, WHEELS, VehicleParameters, simulate_vehicle
+from tyrefric.sim.vehicle import GRAVITY, WHEELS, VehicleParameters, WheelSteer, simulate_vehicle
 
 #: Sensor-level DataFrame columns (METHOD.md section 1), in order.
 SENSOR_COLUMNS = ("t", "steering_wheel_angle", "ay", "yaw_rate", "vx_sensor", "vy_sensor",
@@ -31,6 +33,8 @@ class SimResult:
     sensors: pd.DataFrame                   # METHOD.md 1 columns on the output grid
     buses: Dict[str, Tuple[str, List[busmod.MessageStream]]]  # bus -> (interface, frames)
     config: SimConfig = field(repr=False, default=None)  # type: ignore[assignment]
+    # True tie-rod force (fl, fr) at the piezo chain's reset state [N]: what its zero removes.
+    tie_rod_reset_force: Tuple[float, float] = (0.0, 0.0)
 
     def write_candump(self, path: Union[str, pathlib.Path]) -> pathlib.Path:
         """The four buses as one candump log (one interface per bus, as in ``[can.buses]``)."""
@@ -83,6 +87,7 @@ def build_channels(config: SimConfig, tie_rod_baseline: Tuple[float, float]) -> 
         ch[column] = c
 
     swa = s["steering_wheel_angle"]
+    arm = s["arm_angle"]
     add("steering_wheel_angle", [sn.Bias(swa["bias_rad"]), sn.WhiteNoise(swa["noise_std_rad"])])
     add("steering_wheel_speed")
     add("ay", [sn.Bias(s["ay"]["bias_m_s2"]), sn.WhiteNoise(s["ay"]["noise_std_m_s2"])])
@@ -102,17 +107,20 @@ def build_channels(config: SimConfig, tie_rod_baseline: Tuple[float, float]) -> 
     bits = int(vcfg["tie_rod"].get("adc_bits", 16))
     full_scale = float(vcfg["tie_rod"].get("amplifier_output_range_v", 10.0))
     for w, baseline in zip(("fl", "fr"), tie_rod_baseline):
-        add(f"tie_rod_force_{w}",
-            [sn.ChargeAmplifierReset(tr["reset_times_s"], baseline, tr["drift_n_per_s"],
-                                     tr["drift_random_walk_n_per_sqrt_s"], tr["reset_duration_s"]),
-             sn.WhiteNoise(tr["noise_std_n"])],
+        if tr["chain"] == "piezo":
+            # Charge amplifier: relative to its reset state, drifting from each reset.
+            chain = [sn.ChargeAmplifierReset(tr["reset_times_s"], baseline, tr["drift_n_per_s"],
+                                             tr["drift_random_walk_n_per_sqrt_s"], tr["reset_duration_s"])]
+        else:
+            # Strain-gauge bridge: the absolute force, with its zero offset and thermal drift.
+            chain = [sn.Bias(tr["bias_n"]), sn.Ramp(0.0, tr["drift_n_per_s"])]
+        add(f"tie_rod_force_{w}", chain + [sn.WhiteNoise(tr["noise_std_n"])],
             # KL3132: 16-bit signed over +-10 V; 0x7FFF / 0x8000 when saturated.
             [sn.Clip(-tr["clip_v"], tr["clip_v"] * (1 - 2.0 ** (1 - bits))), sn.Quantise(sn.adc_step(full_scale, bits))],
             to_raw=lambda f, k=v_per_n: f * k, from_raw=lambda v, k=v_per_n: v / k)
-    arm = s["arm_angle"]
     v_per_deg, zero_v = _arm_volts(config.vehicle)
     for w in ("fl", "fr"):
-        add(f"arm_angle_{w}", [sn.WhiteNoise(arm["noise_std_rad"])],
+        add(f"arm_angle_{w}", [sn.Bias(arm["bias_rad"]), sn.WhiteNoise(arm["noise_std_rad"])],
             [sn.Clip(-arm["adc_full_scale_v"], arm["adc_full_scale_v"]),
              sn.Quantise(sn.adc_step(arm["adc_full_scale_v"], int(arm["adc_bits"])))],
             to_raw=lambda a, k=v_per_deg, z=zero_v: z + k * np.degrees(a),
@@ -159,32 +167,37 @@ def bus_plans(config: SimConfig) -> List[busmod.BusPlan]:
     ]
 
 
-def truth_signals(rec: Dict[str, np.ndarray], tyre, geometry: SteeringGeometryForward, params: VehicleParameters,
-                  vehicle_config: dict) -> Dict[str, np.ndarray]:
-    """Truth on the integration grid: vehicle states, per-wheel tyre quantities, tie rods, arm angles."""
+def truth_signals(rec: Dict[str, np.ndarray], tyre, corners: Dict[str, CornerModel], params: VehicleParameters,
+                  config: SimConfig) -> Dict[str, np.ndarray]:
+    """Truth on the integration grid: vehicle states, per-wheel tyre quantities, the true wheel steer
+    angles, slip angles and tie-rod forces (before any sensor), arm angles."""
+    vehicle_config = config.vehicle
     out: Dict[str, np.ndarray] = {k: rec[k] for k in ("t", "x", "y", "yaw", "vx", "vy", "yaw_rate", "ax", "ay", "delta")}
     out["speed"] = np.hypot(rec["vx"], rec["vy"])
-    ratio = params.steering_ratio
-    out["steering_wheel_angle"] = rec["delta"] * ratio
+    # The steering-wheel angle sensor sees the true ratio; the estimator divides by the configured one.
+    true_ratio = params.steering_ratio * (1.0 + config.chassis.steering_ratio_error_fraction)
+    out["steering_wheel_angle"] = rec["delta"] * true_ratio
     out["steering_wheel_speed"] = np.gradient(out["steering_wheel_angle"], rec["t"])
-    ty = tyre.evaluate(rec["alpha"], rec["fz"], rec["surface_mu"])
+    ty = tyre.evaluate_wheels(rec["alpha"], rec["fz"], rec["surface_mu"])
     for i, w in enumerate(WHEELS):
         sl = slice(i, None, 4)
         out[f"surface_mu_{w}"] = rec["surface_mu"][:, i]
         out[f"mu_{w}"] = ty.mu[sl]
         out[f"fz_{w}"] = rec["fz"][:, i]
         out[f"fy_{w}"] = ty.fy[sl]
+        out[f"fx_{w}"] = rec["fx"][:, i]
         out[f"mz_{w}"] = ty.mz[sl]
-        out[f"alpha_{w}"] = rec["alpha"][:, i]
+        out[f"alpha_{w}"] = rec["alpha"][:, i]                      # effective (relaxed) slip angle
+        out[f"alpha_kinematic_{w}"] = rec["alpha_kinematic"][:, i]  # from the wheel's velocity
+        out[f"wheel_steer_angle_{w}"] = rec["steer"][:, i]
         out[f"trail_{w}"] = ty.apparent_trail[sl]
         out[f"utilisation_{w}"] = ty.utilisation[sl]
         out[f"adhesion_fraction_{w}"] = ty.adhesion_fraction[sl]
         out[f"mu_used_{w}"] = np.abs(ty.fy[sl]) / rec["fz"][:, i]
         out[f"mu_available_{w}"] = out[f"mu_{w}"] - out[f"mu_used_{w}"]
     # Free-rolling wheel speeds from the wheel-plane velocity of each wheel.
-    (xf, yl), (_, yr), (xr, _), _ = params.wheel_positions()
-    for w, (xw, yw), steer in (("fl", (xf, yl), rec["delta"]), ("fr", (xf, yr), rec["delta"]),
-                               ("rl", (xr, yl), 0.0), ("rr", (xr, yr), 0.0)):
+    for i, (w, (xw, yw)) in enumerate(zip(WHEELS, params.wheel_positions())):
+        steer = rec["steer"][:, i]
         u = rec["vx"] - rec["yaw_rate"] * yw
         v = rec["vy"] + rec["yaw_rate"] * xw
         out[f"wheel_speed_{w}"] = (u * np.cos(steer) + v * np.sin(steer)) / params.rolling_radius
@@ -194,46 +207,92 @@ def truth_signals(rec: Dict[str, np.ndarray], tyre, geometry: SteeringGeometryFo
     out["vy_sensor"] = rec["vy"] + rec["yaw_rate"] * xs
     out["optical_speed"] = np.hypot(out["vx_sensor"], out["vy_sensor"])
     out["optical_angle"] = np.arctan2(out["vy_sensor"], out["vx_sensor"])
+    load_moment = 1.0 if config.chassis.wheel_load_moment else 0.0
     for w, side in (("fl", "left"), ("fr", "right")):
         phi = arm_angle_from_wheel_load(vehicle_config, out[f"fz_{w}"])
-        res = geometry.tie_rod_forces(side, rec["delta"], phi, out[f"fy_{w}"], out[f"mz_{w}"], out[f"fz_{w}"])
+        m = corners[side].moments(phi, out[f"wheel_steer_angle_{w}"], out[f"fx_{w}"], out[f"fy_{w}"],
+                                  load_moment * out[f"fz_{w}"], out[f"mz_{w}"])
         out[f"arm_angle_{w}"] = phi
-        out[f"tie_rod_force_{w}"] = np.asarray(res["tie_rod_force"], dtype=float)
-        out[f"total_moment_{w}"] = np.asarray(res["total_moment"], dtype=float)
-        if "caster_moment" in res:
-            out[f"caster_moment_{w}"] = np.asarray(res["caster_moment"], dtype=float)
+        out[f"tie_rod_force_{w}"] = m["tie_rod_force"]        # true force, before the sensor chain
+        out[f"total_moment_{w}"] = m["total"]
+        out[f"caster_moment_{w}"] = m["lateral"]
+        out[f"vertical_moment_{w}"] = m["vertical"]           # the wheel load's ("jacking") moment
+        out[f"tie_rod_lever_arm_{w}"] = m["lever_arm"]
     return out
+
+
+def reset_baseline(config: SimConfig, tyre, corners: Dict[str, CornerModel], params: VehicleParameters,
+                   mu: float) -> Tuple[float, float]:
+    """True tie-rod force of each side at the piezo chain's reset: driving straight at the static
+    load, the wheels at their toe (slip angle = wheel steer angle), compliance settled."""
+    fz_static = params.mass * GRAVITY * params.cg_to_rear / (2 * params.wheelbase)
+    fz = np.array([fz_static, fz_static, 1.0, 1.0])
+    steer_model = WheelSteer(config.chassis.toe_in_rad, config.chassis.compliance_steer_rad_per_n)
+    fy = np.zeros(4)
+    for _ in range(5):  # the fixed point of steer <- compliance(Fy(steer)), contracting fast
+        steer = steer_model.angles(0.0, fy)
+        fy, mz = tyre.forces(steer, fz, np.full(4, mu))
+    phi = arm_angle_from_wheel_load(config.vehicle, np.array([fz_static]))
+    load_moment = 1.0 if config.chassis.wheel_load_moment else 0.0
+    fx = -config.resistance.rolling_resistance_coefficient * fz_static
+    out = []
+    for i, side in enumerate(("left", "right")):
+        m = corners[side].moments(phi, steer[i:i + 1], fx, fy[i], load_moment * fz_static, mz[i])
+        out.append(float(m["tie_rod_force"][0]))
+    return out[0], out[1]
 
 
 def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None, *,
              duration_s: Optional[float] = None, seed: Optional[int] = None, tyre_model: Optional[str] = None,
              channel_transforms: Optional[Dict[str, Sequence[sn.Transform]]] = None,
              frame_transforms: Optional[Dict[str, Sequence[sn.FrameTransform]]] = None,
-             geometry: Optional[SteeringGeometryForward] = None,
-             progress: Optional[Callable[[float], None]] = None) -> SimResult:
+             progress: Optional[Callable[[float], None]] = None,
+             truth_tyre_file: Optional[Union[str, pathlib.Path]] = None,
+             tie_rod_chain: Optional[str] = None,
+             wheel_load_moment: Optional[bool] = None) -> SimResult:
     """Simulate one drive. ``channel_transforms`` / ``frame_transforms`` append extra transforms
-    (faults) to a channel (by column) or a bus (by name) after the configured ones."""
+    (faults) to a channel (by column) or a bus (by name) after the configured ones.
+
+    Overrides of the configuration: ``tyre_model`` ("magic_formula"/"brush"), ``truth_tyre_file``
+    (a .tir as the Magic Formula truth, its own scaling), ``tie_rod_chain`` ("piezo" /
+    "strain_gauge"), ``wheel_load_moment`` (the wheel load's moment about the steering axis in
+    the truth)."""
     if isinstance(scenario, str):
         if scenario not in SCENARIOS:
             raise ValueError(f"unknown scenario {scenario!r}; expected one of {sorted(SCENARIOS)}")
         scenario = SCENARIOS[scenario]
     config = config or load_sim_config()
+    if truth_tyre_file is not None:
+        config = config.with_truth_tyre(truth_tyre_file)
     if tyre_model is not None:
         config = dataclasses.replace(config, truth_tyre=dataclasses.replace(config.truth_tyre, model=tyre_model))
+    if tie_rod_chain is not None:
+        if tie_rod_chain not in ("piezo", "strain_gauge"):
+            raise ValueError(f"tie_rod_chain = {tie_rod_chain!r}: expected 'piezo' or 'strain_gauge'")
+        sensors = dict(config.sensors)
+        sensors["tie_rod"] = {**sensors["tie_rod"], "chain": tie_rod_chain}
+        config = dataclasses.replace(config, sensors=sensors)
+    if wheel_load_moment is not None:
+        config = dataclasses.replace(config, chassis=dataclasses.replace(config.chassis,
+                                                                         wheel_load_moment=bool(wheel_load_moment)))
     duration = float(duration_s if duration_s is not None else scenario.duration_s)
     rng = np.random.default_rng(scenario.seed if seed is None else seed)
     params = VehicleParameters.from_config(config.vehicle)
     tyre = make_truth_tyre(config, config.vehicle)
-    geometry = geometry or SteeringGeometryForward(config.vehicle_config_path)
+    corners = corners_from_config(load_config(config.vehicle_config_path))
+    wheel_steer = WheelSteer(config.chassis.toe_in_rad, config.chassis.compliance_steer_rad_per_n)
 
     rec = simulate_vehicle(params, config.resistance, config.driver, tyre, scenario.surface, scenario.path,
                            scenario.speed_kmh / 3.6, duration, config.step_s, config.preroll_s,
-                           ramp=scenario.ramp, progress=progress)
-    truth = truth_signals(rec, tyre, geometry, params, config.vehicle)
-    fz_static = params.mass * GRAVITY * params.cg_to_rear / (2 * params.wheelbase)
-    channels = build_channels(config, reset_baseline(geometry, config.vehicle, fz_static))
-    reset = next(tr for tr in channels["tie_rod_force_fl"].physical if isinstance(tr, sn.ChargeAmplifierReset))
-    truth["amplifier_operate"] = np.where(reset.in_reset(truth["t"]), 0.0, 1.0)
+                           ramp=scenario.ramp, progress=progress, wheel_steer=wheel_steer,
+                           relaxation_length=tyre.relaxation_length if tyre.relaxation_length(np.ones(4)) is not None
+                           else None)
+    truth = truth_signals(rec, tyre, corners, params, config)
+    baseline = reset_baseline(config, tyre, corners, params, scenario.surface.default_mu)
+    channels = build_channels(config, baseline)
+    reset = next((tr for tr in channels["tie_rod_force_fl"].physical if isinstance(tr, sn.ChargeAmplifierReset)), None)
+    truth["amplifier_operate"] = (np.ones_like(truth["t"]) if reset is None
+                                  else np.where(reset.in_reset(truth["t"]), 0.0, 1.0))
     for column, extra in (channel_transforms or {}).items():
         if column not in channels:
             raise ValueError(f"channel_transforms: unknown channel {column!r}; expected one of {sorted(channels)}")
@@ -269,4 +328,5 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
     for w in WHEELS:  # a surface μ is a step: hold, do not interpolate across a lane edge
         idx = np.clip(np.searchsorted(truth["t"], t, side="right") - 1, 0, None)
         truth_df[f"surface_mu_{w}"] = truth[f"surface_mu_{w}"][idx]
-    return SimResult(scenario=scenario, truth=truth_df, sensors=sensor_df, buses=frames, config=config)
+    return SimResult(scenario=scenario, truth=truth_df, sensors=sensor_df, buses=frames, config=config,
+                     tie_rod_reset_force=baseline)

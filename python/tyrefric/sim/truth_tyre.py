@@ -9,17 +9,46 @@ Both are evaluated in C++; this module only maps the surface μ to each model's 
 input and names the outputs. Surface μ means the tyre's friction coefficient at its
 nominal load on that surface: for the MF the friction scaling is μ / μ_MF(FNOMIN), and
 the truth μ per sample is the MF's own load-dependent |PDY1 + PDY2·dfz|·LMUY·scaling.
+
+Sides. A property file names the side it was measured on (``TYRESIDE``, 'LEFT' when absent).
+Mounted there the tyre is the file; on the other side it is its mirror image (the file's
+asymmetric coefficients negated, ``MagicFormulaTyre.mounted_on``), so that
+Fy_other(α) = −Fy(−α) and Mz_other(α) = −Mz(−α). Wheels fl, rl are left, fr, rr right.
+Slip-angle sign: the file's ISO-W slip angle is the negative of ours (METHOD.md 0: α > 0
+gives Fy > 0); the C++ evaluator converts (α_ISO = −α), Fy and Mz are the same quantities.
 """
 
 from __future__ import annotations
 
 import pathlib
 from dataclasses import dataclass
-from typing import Dict
+import re
+from typing import Dict, Mapping, Optional
 
 import numpy as np
 
 from tyrefric import _core
+
+#: Which side each wheel index (fl, fr, rl, rr) is on.
+WHEEL_SIDES = ("left", "right", "left", "right")
+
+#: A worn tyre (issue 11 scorecard): cornering stiffness -12 %, peak trail +15 %, residual torque
+#: +20 %, as factors on the file's own LKY, LTR and LRES.
+WORN_FACTORS = {"LKY": 0.88, "LTR": 1.15, "LRES": 1.20}
+
+
+def _scaling_value(text: str, key: str) -> float:
+    match = re.search(rf"^\s*{key}\s*=\s*([^\s$!]+)", text, re.MULTILINE | re.IGNORECASE)
+    return float(match.group(1)) if match else 1.0
+
+
+def worn_property_text(text: str, factors: Optional[Mapping[str, float]] = None) -> str:
+    """Property-file text of the "worn" variant of a tyre: each scaling coefficient of ``factors``
+    (default ``WORN_FACTORS``) multiplied onto whatever the file has (1 when it lists none)."""
+    from tyrefric.magic_formula import with_scaling_coefficients
+
+    factors = WORN_FACTORS if factors is None else factors
+    return with_scaling_coefficients(text, {k: _scaling_value(text, k) * float(f) for k, f in factors.items()})
 
 
 @dataclass
@@ -55,7 +84,14 @@ class BrushTruthTyre:
         out = _core.brush.forward_batch(mu, fz, a, alpha, self._stiffness_per_a2 * a * a)
         return out["fy"], out["mz"]
 
-    def evaluate(self, alpha, fz, mu) -> TyreOutput:
+    def relaxation_length(self, fz):
+        return None
+
+    def evaluate_wheels(self, alpha, fz, mu) -> TyreOutput:
+        """Per wheel (arrays of shape (n, 4), fl fr rl rr), flattened row-major; the brush is symmetric."""
+        return self.evaluate(alpha, fz, mu)
+
+    def evaluate(self, alpha, fz, mu, side: str = "left") -> TyreOutput:
         alpha, fz, mu = (np.ascontiguousarray(v, dtype=float).ravel() for v in np.broadcast_arrays(alpha, fz, mu))
         a = self.half_length(fz)
         out = _core.brush.forward_batch(mu, fz, a, alpha, self._stiffness_per_a2 * a * a)
@@ -69,32 +105,77 @@ class MagicFormulaTruthTyre:
 
     name = "magic_formula"
 
-    def __init__(self, property_file: pathlib.Path, trail_scaling: float = 1.0, residual_torque_scaling: float = 1.0):
+    def __init__(self, property_file: pathlib.Path, trail_scaling: float = 1.0, residual_torque_scaling: float = 1.0,
+                 mirror_other_side: bool = True, relaxation: str = "off", relaxation_length_m: float = 0.45):
         self.property_file = pathlib.Path(property_file)
         if not self.property_file.exists():
             raise ValueError(f"truth_tyre.property_file = {str(self.property_file)!r}: file not found")
-        # The property file's own scaling factors adapt it (LTR: pneumatic trail, LRES: residual torque).
-        self.property_text = _with_scaling(self.property_file.read_text(), {"LTR": trail_scaling,
-                                                                           "LRES": residual_torque_scaling})
+        # The property file's own scaling factors adapt it (LTR: pneumatic trail, LRES: residual torque);
+        # 1.0 leaves the file's own value.
+        text = self.property_file.read_text()
+        factors = {k: v for k, v in (("LTR", trail_scaling), ("LRES", residual_torque_scaling)) if v != 1.0}
+        self.property_text = _with_scaling(text, {k: _scaling_value(text, k) * v for k, v in factors.items()})
         # The C++ tyre directly: the integration calls it with 4-element arrays every stage.
         self._tyre = _core.magic_formula.MagicFormulaTyre.from_tir_text(self.property_text, str(self.property_file))
-        self.fnomin = float(self._tyre.coefficients()["FNOMIN"])
+        coefficients = self._tyre.coefficients()
+        self.measured_side = str(coefficients["TYRESIDE"]).lower()
+        self.mirror_other_side = mirror_other_side
+        if mirror_other_side:
+            self._sides = {side: self._tyre.mounted_on(side) for side in ("left", "right")}
+        else:
+            self._sides = {"left": self._tyre, "right": self._tyre}
+        self.fnomin = float(coefficients["FNOMIN"])
         self._mu_nominal = float(self._tyre.friction_coefficient(self.fnomin, 1.0))
+        self._relaxation = self._relaxation_model(coefficients, relaxation, relaxation_length_m)
+
+    @staticmethod
+    def _relaxation_model(c, mode: str, fixed_length: float):
+        """sigma(Fz) [m]: PAC2002's PTY1 sin(2 atan(Fz / (PTY2 Fz0'))) R0 LFZO LSGAL (Pacejka 2006
+        the PAC2002 relaxation length, as in Project Chrono's ChPac02Tire), the fixed length, or None (off)."""
+        if mode == "off":
+            return None
+        if mode == "property_file" and c["PTY1"] > 0.0 and c["PTY2"] > 0.0:
+            pty1, fz0p = c["PTY1"], c["PTY2"] * c["FNOMIN"] * c["LFZO"]
+            scale = c["UNLOADED_RADIUS"] * c["LFZO"] * c["LSGAL"]
+            return lambda fz: np.maximum(pty1 * np.sin(2.0 * np.arctan(np.asarray(fz) / fz0p)) * scale, 0.02)
+        return lambda fz: np.full(np.shape(fz), fixed_length)
+
+    def relaxation_length(self, fz):
+        """Relaxation length [m] at load ``fz`` [N], or None when relaxation is off."""
+        return None if self._relaxation is None else self._relaxation(fz)
 
     def scaling(self, mu_surface: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(mu_surface, dtype=float) / self._mu_nominal
 
-    def _batch(self, alpha, fz, mu_surface) -> Dict[str, np.ndarray]:
-        return self._tyre.evaluate_batch(np.ascontiguousarray(alpha, dtype=float),
-                                         np.ascontiguousarray(fz, dtype=float), self.scaling(mu_surface))
+    def _batch(self, alpha, fz, mu_surface, side: str = "left") -> Dict[str, np.ndarray]:
+        return self._sides[side].evaluate_batch(np.ascontiguousarray(alpha, dtype=float),
+                                                np.ascontiguousarray(fz, dtype=float), self.scaling(mu_surface))
 
     def forces(self, alpha: np.ndarray, fz: np.ndarray, mu: np.ndarray):
-        out = self._batch(alpha, fz, mu)
-        return np.asarray(out["fy"]), np.asarray(out["mz"])
+        """Fy, Mz of the four wheels (fl, fr, rl, rr), each with the tyre as mounted on its side."""
+        fy, mz = np.empty(4), np.empty(4)
+        for side, idx in (("left", [0, 2]), ("right", [1, 3])):
+            out = self._batch(alpha[idx], fz[idx], mu[idx], side)
+            fy[idx], mz[idx] = out["fy"], out["mz"]
+        return fy, mz
 
-    def evaluate(self, alpha, fz, mu) -> TyreOutput:
+    def evaluate_wheels(self, alpha, fz, mu) -> TyreOutput:
+        """Per wheel: arrays of shape (n, 4) (fl, fr, rl, rr), results flattened row-major."""
+        alpha, fz, mu = (np.asarray(v, dtype=float) for v in np.broadcast_arrays(alpha, fz, mu))
+        parts = {side: self.evaluate(alpha[:, idx], fz[:, idx], mu[:, idx], side)
+                 for side, idx in (("left", [0, 2]), ("right", [1, 3]))}
+        out = {}
+        for name in TyreOutput.__dataclass_fields__:
+            value = np.empty(alpha.shape)
+            value[:, [0, 2]] = getattr(parts["left"], name).reshape(-1, 2)
+            value[:, [1, 3]] = getattr(parts["right"], name).reshape(-1, 2)
+            out[name] = value.ravel()
+        return TyreOutput(**out)
+
+    def evaluate(self, alpha, fz, mu, side: str = "left") -> TyreOutput:
+        """Fy, Mz, truth mu, ... with the tyre as mounted on ``side`` (broadcast, flattened)."""
         alpha, fz, mu = (np.ascontiguousarray(v, dtype=float).ravel() for v in np.broadcast_arrays(alpha, fz, mu))
-        out = self._batch(alpha, fz, mu)
+        out = self._batch(alpha, fz, mu, side)
         fy = np.asarray(out["fy"])
         mu_true = np.asarray(out["mu"])
         util = np.clip(np.abs(fy) / np.maximum(mu_true * fz, 1e-9), 0.0, None)
@@ -127,4 +208,6 @@ def make_truth_tyre(sim_config, vehicle_config: dict):
         footprint = vehicle_config["tyre"]["footprint"]
         return BrushTruthTyre(footprint["fz_n"], footprint["half_length_m"],
                               tyre_cfg.brush_cornering_stiffness_n_per_rad, tyre_cfg.brush_reference_load_n)
-    return MagicFormulaTruthTyre(tyre_cfg.property_file, tyre_cfg.trail_scaling, tyre_cfg.residual_torque_scaling)
+    return MagicFormulaTruthTyre(tyre_cfg.property_file, tyre_cfg.trail_scaling, tyre_cfg.residual_torque_scaling,
+                                 mirror_other_side=tyre_cfg.mirror_other_side, relaxation=tyre_cfg.relaxation,
+                                 relaxation_length_m=tyre_cfg.relaxation_length_m)

@@ -77,11 +77,31 @@ class SteerRamp:
     rate_rad_s: float
 
 
+@dataclass(frozen=True)
+class WheelSteer:
+    """How each wheel's true steer angle follows the driver's road-wheel angle delta:
+    delta_w = delta -/+ toe_in (fl/fr) - compliance * Fy_w (a lateral force steers the wheel
+    out of the turn; Fy of the previous step, 1 ms earlier). Rear wheels: 0."""
+
+    toe_in: tuple = (0.0, 0.0)     # fl, fr [rad], > 0 points the wheel's front inboard
+    compliance: float = 0.0        # [rad/N]
+
+    def angles(self, delta: float, fy) -> np.ndarray:
+        c = self.compliance
+        return np.array([delta - self.toe_in[0] - c * fy[0], delta + self.toe_in[1] - c * fy[1], 0.0, 0.0])
+
+
 def simulate_vehicle(params: VehicleParameters, resistance, driver, tyre, surface, path: CirclePath,
                      speed0: float, duration_s: float, step_s: float, preroll_s: float,
                      ramp: Optional[SteerRamp] = None,
-                     progress: Optional[Callable[[float], None]] = None) -> Dict[str, np.ndarray]:
-    """Integrate the drive (Heun, fixed step). Returns per-step truth arrays from t = 0."""
+                     progress: Optional[Callable[[float], None]] = None,
+                     wheel_steer: Optional[WheelSteer] = None,
+                     relaxation_length: Optional[Callable[[np.ndarray], np.ndarray]] = None) -> Dict[str, np.ndarray]:
+    """Integrate the drive (Heun, fixed step). Returns per-step truth arrays from t = 0.
+
+    ``relaxation_length(fz) -> sigma [m]`` (None: off) makes each tyre's slip angle a state,
+    d alpha / dt = |u_w| / sigma (alpha_kinematic - alpha) (Pacejka 2006 ch. 7, first order)."""
+    wheel_steer = wheel_steer or WheelSteer()
     m, iz = params.mass, params.yaw_inertia
     lf, lr, h, tw, kf = params.cg_to_front, params.cg_to_rear, params.cg_height, params.track, params.front_roll_share
     wb = params.wheelbase
@@ -105,7 +125,7 @@ def simulate_vehicle(params: VehicleParameters, resistance, driver, tyre, surfac
     n_pre = int(round(preroll_s / step_s))
     n = int(round(duration_s / step_s)) + 1
     rec = {k: np.empty(n) for k in ("t", "x", "y", "yaw", "vx", "vy", "yaw_rate", "ax", "ay", "delta")}
-    for k in ("fz", "fy", "mz", "alpha", "surface_mu", "wheel_x", "wheel_y", "fx"):
+    for k in ("fz", "fy", "mz", "alpha", "surface_mu", "wheel_x", "wheel_y", "fx", "steer", "alpha_kinematic"):
         rec[k] = np.empty((n, 4))
     ramp_delta0: Optional[float] = None
 
@@ -116,11 +136,17 @@ def simulate_vehicle(params: VehicleParameters, resistance, driver, tyre, surfac
         fz = fz_static + np.array([-dlong - dlat_f, -dlong + dlat_f, dlong - dlat_r, dlong + dlat_r])
         return np.maximum(fz, 1.0)
 
-    def dynamics(vx, vy, r, delta, fz, mu, hold):
+    def dynamics(vx, vy, r, delta, fz, mu, hold, alpha_state, fy_prev):
         u = vx - r * wy
         w = vy + r * wx
-        steer = np.array([delta, delta, 0.0, 0.0])
-        alpha = steer - np.arctan2(w, u)
+        steer = wheel_steer.angles(delta, fy_prev)
+        alpha_kin = steer - np.arctan2(w, u)
+        if relaxation_length is None:
+            alpha, dalpha = alpha_kin, np.zeros(4)
+        else:
+            # Wheel-plane speed of each wheel over its relaxation length.
+            rate = np.abs(u * np.cos(steer) + w * np.sin(steer)) / relaxation_length(fz)
+            alpha, dalpha = alpha_state, rate * (alpha_kin - alpha_state)
         fy, mz = tyre.forces(alpha, fz, mu)
         fx = -fr_coef * fz * np.sign(u)
         c, s = np.cos(steer), np.sin(steer)
@@ -136,8 +162,11 @@ def simulate_vehicle(params: VehicleParameters, resistance, driver, tyre, surfac
         dvx = 0.0 if hold else ax + r * vy
         dvy = ay - r * vx
         dr = yaw_moment / iz
-        return dvx, dvy, dr, ax, ay, alpha, fy, mz, fx
+        return dvx, dvy, dr, ax, ay, alpha, fy, mz, fx, steer, alpha_kin, dalpha
 
+    alpha_state = wheel_steer.angles(delta, np.zeros(4)) - np.arctan2(
+        np.array([vy + r * x for x in wx]), np.array([vx - r * y for y in wy]))
+    fy_prev = np.zeros(4)
     total = n_pre + n
     report_every = max(1, total // 50)
     for k in range(-n_pre, n):
@@ -170,9 +199,9 @@ def simulate_vehicle(params: VehicleParameters, resistance, driver, tyre, surfac
         delta += min(max(target - delta, -max_change), max_change)
 
         # Heun step.
-        d1 = dynamics(vx, vy, r, delta, fz, mu, hold)
+        d1 = dynamics(vx, vy, r, delta, fz, mu, hold, alpha_state, fy_prev)
         vx1, vy1, r1 = vx + step_s * d1[0], vy + step_s * d1[1], r + step_s * d1[2]
-        d2 = dynamics(vx1, vy1, r1, delta, fz, mu, hold)
+        d2 = dynamics(vx1, vy1, r1, delta, fz, mu, hold, alpha_state + step_s * d1[11], fy_prev)
         if k >= 0:
             i = k
             rec["t"][i] = t
@@ -181,6 +210,7 @@ def simulate_vehicle(params: VehicleParameters, resistance, driver, tyre, surfac
             rec["ax"][i], rec["ay"][i], rec["delta"][i] = d1[3], d1[4], delta
             rec["fz"][i], rec["alpha"][i], rec["fy"][i], rec["mz"][i], rec["fx"][i] = fz, d1[5], d1[6], d1[7], d1[8]
             rec["surface_mu"][i], rec["wheel_x"][i], rec["wheel_y"][i] = mu, gx, gy
+            rec["steer"][i], rec["alpha_kinematic"][i] = d1[9], d1[10]
         # Pose from the body velocities (trapezoidal).
         vx_n = vx + 0.5 * step_s * (d1[0] + d2[0])
         vy_n = vy + 0.5 * step_s * (d1[1] + d2[1])
@@ -191,6 +221,8 @@ def simulate_vehicle(params: VehicleParameters, resistance, driver, tyre, surfac
         X += step_s * (vxm * math.cos(psi_m) - vym * math.sin(psi_m))
         Y += step_s * (vxm * math.sin(psi_m) + vym * math.cos(psi_m))
         vx, vy, r, psi = vx_n, vy_n, r_n, psi_n
+        alpha_state = alpha_state + 0.5 * step_s * (d1[11] + d2[11])
+        fy_prev = d1[6]
         ax_prev, ay_prev = 0.5 * (d1[3] + d2[3]), 0.5 * (d1[4] + d2[4])
         if progress is not None and (k + n_pre) % report_every == 0:
             progress((k + n_pre) / total)

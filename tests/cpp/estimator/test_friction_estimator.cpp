@@ -339,7 +339,7 @@ TEST(ClosedLoop, LeverArmTableAndVerticalLoadMomentRoutes) {
   // The optional routes of METHOD.md 3: a lever table sampled from the geometry every 2.5 deg
   // and the Fz moment at C, both in the synthesis and in the estimator.
   EstimatorConfig c = default_config();
-  c.estimator.vertical_load_moment = true;
+  c.estimator.vertical_load_moment.mode = geometry::VerticalLoadMoment::absolute;
   const geometry::TieRodGeometry rod(geometry::SteeringAxisGeometry(c.suspension_left, geometry::Side::left));
   std::vector<double> steer, arm;
   for (double d = -30.0; d <= 30.0; d += 2.5) steer.push_back(d * 3.14159265358979323846 / 180.0);

@@ -167,13 +167,32 @@ TEST(LeverArmTable, RejectsABadTableWithItsKey) {
 
 TEST(CornerKinematics, VerticalLoadMomentByHandAndRoundTrip) {
   // (C - A2) x (0, 0, Fz) = (0.055 Fz, 0.010 Fz, 0); e . that = (-0.085*0.055 - 0.145*0.010)/|B1 - A2| Fz.
-  const CornerKinematics with(default_left(), Side::left, std::nullopt, true);
+  const CornerKinematics with(default_left(), Side::left, std::nullopt, {VerticalLoadMoment::absolute, 0.0, 0.0});
   const auto m = with.from_tie_rod_force(0.0, 0.0, 4000.0, 0.0, 0.0);
   EXPECT_NEAR(m.vertical, 4000.0 * (-0.085 * 0.055 - 0.145 * 0.010) / std::sqrt(0.42515), 1e-9);
   const double force = with.tie_rod_force(1500.0, -30.0, 4000.0, 0.1, 0.05);
   EXPECT_NEAR(with.from_tie_rod_force(force, 1500.0, 4000.0, 0.1, 0.05).tyre, -30.0, 1e-9);
   const CornerKinematics without(default_left(), Side::left);
   EXPECT_EQ(without.from_tie_rod_force(0.0, 0.0, 4000.0, 0.0, 0.0).vertical, 0.0);
+}
+
+TEST(CornerKinematics, RelativeToResetSubtractsTheResetStateMoment) {
+  // A piezo chain zeroed straight ahead at Fz_reset and arm angle phi_reset sees
+  // m_v(steer, phi, Fz) - m_v(0, phi_reset, Fz_reset): zero at the reset state, the absolute
+  // moment minus a constant elsewhere.
+  const double fz_reset = 3900.0, phi_reset = 0.02;
+  const CornerKinematics absolute(default_left(), Side::left, std::nullopt, {VerticalLoadMoment::absolute, 0.0, 0.0});
+  const CornerKinematics relative(default_left(), Side::left, std::nullopt,
+                                  {VerticalLoadMoment::relative_to_reset, fz_reset, phi_reset});
+  EXPECT_NEAR(relative.from_tie_rod_force(0.0, 0.0, fz_reset, 0.0, phi_reset).vertical, 0.0, 1e-12);
+  const double at_reset = absolute.from_tie_rod_force(0.0, 0.0, fz_reset, 0.0, phi_reset).vertical;
+  EXPECT_GT(std::fabs(at_reset), 10.0);  // tens of N m: what the reset removes
+  for (double steer : {-0.3, 0.0, 0.2}) {
+    for (double fz : {2500.0, 6000.0}) {
+      EXPECT_NEAR(relative.from_tie_rod_force(0.0, 0.0, fz, steer, 0.05).vertical,
+                  absolute.from_tie_rod_force(0.0, 0.0, fz, steer, 0.05).vertical - at_reset, 1e-9);
+    }
+  }
 }
 
 TEST(CornerKinematics, LeverArmTableReplacesTheComputedLever) {

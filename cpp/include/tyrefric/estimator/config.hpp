@@ -13,6 +13,7 @@
 #include "tyrefric/can/signal_supervisor.hpp"
 #include "tyrefric/config/config_error.hpp"
 #include "tyrefric/estimator/monitors/monitors_config.hpp"
+#include "tyrefric/geometry/corner_moments.hpp"
 #include "tyrefric/geometry/lever_arm_table.hpp"
 #include "tyrefric/geometry/steering_axis.hpp"
 #include "tyrefric/tyre/characteristic.hpp"
@@ -107,7 +108,9 @@ struct TuningConfig {
   double min_lateral_force = 200.0;     // [N]
   double yaw_acceleration_cutoff_hz = 5.0;
   double signal_timeout_s = 0.1;        // [s]
-  bool vertical_load_moment = false;    // include the Fz "jacking" moment at C (beyond the thesis)
+  // The Fz "jacking" moment about the steering axis as the tie-rod chain sees it (beyond the
+  // thesis): reset_arm_angle follows from reset_load through the wheel-load table (0 without one).
+  geometry::VerticalLoadMomentModel vertical_load_moment;
   InputStd input_std;
   FusionConfig fusion;
   TrailLearnerConfig trail_learner;

@@ -1,9 +1,10 @@
 #pragma once
 // The moment balance about one front wheel's steering axis (METHOD.md 3): the tie-rod force
 // gives the total moment M_tot; the lateral force at the contact point gives M_caster; the
-// optional vertical-load ("jacking") term; the rest is the tyre's own aligning moment,
+// vertical-load ("jacking") term as the tie-rod chain sees it; the rest is the tyre's own aligning moment,
 // M_pneu = Mz e_z. Used both ways: measured tie-rod force -> Mz (estimator) and tyre forces
 // -> tie-rod force (simulation), so the two can never disagree.
+#include <cstdint>
 #include <optional>
 
 #include "tyrefric/geometry/lever_arm_table.hpp"
@@ -12,10 +13,24 @@
 
 namespace tyrefric::geometry {
 
+// What the tie-rod chain measures of the wheel load's moment about the steering axis,
+// m_v(steer, arm, Fz) = e . ((C - A2) x Fz e_z):
+//   none              - ignored (the thesis);
+//   absolute          - all of it (a strain-gauge chain: zero is zero force);
+//   relative_to_reset - m_v - m_v(0, arm_reset, Fz_reset): a piezo chain with a charge
+//                       amplifier, zeroed at its reset while driving straight at Fz_reset.
+enum class VerticalLoadMoment : std::uint8_t { none, absolute, relative_to_reset };
+
+struct VerticalLoadMomentModel {
+  VerticalLoadMoment mode = VerticalLoadMoment::none;
+  double reset_load = 0.0;       // Fz at the reset [N] (relative_to_reset)
+  double reset_arm_angle = 0.0;  // control-arm angle at that load [rad]
+};
+
 struct CornerMoments {
   double total = 0.0;           // M_tot about the steering axis [N m]
   double caster = 0.0;          // M_caster, Fy at C [N m]
-  double vertical = 0.0;        // Fz at C (0 unless enabled) [N m]
+  double vertical = 0.0;        // Fz at C as the chain sees it (VerticalLoadMoment) [N m]
   double pneumatic = 0.0;       // M_pneu = M_tot - M_caster - M_vertical [N m]
   double tyre = 0.0;            // Mz = M_pneu / e_z, about the wheel's vertical axis [N m]
   double lever_arm = 0.0;       // tie-rod lever used [m]
@@ -30,7 +45,8 @@ class CornerKinematics {
  public:
   // `lever_arm_table` (left-wheel table, mirrored for the right) replaces the computed lever.
   CornerKinematics(const SuspensionHardPoints& points, Side side,
-                   std::optional<LeverArmTable> lever_arm_table = std::nullopt, bool vertical_load_moment = false);
+                   std::optional<LeverArmTable> lever_arm_table = std::nullopt,
+                   VerticalLoadMomentModel vertical_load_moment = {});
 
   // Measured tie-rod force [N, tension > 0] -> moments, for a wheel with lateral force fy [N] and
   // load fz [N] at wheel steer angle [rad] and arm angle [rad].
@@ -43,14 +59,15 @@ class CornerKinematics {
 
   const SteeringAxisGeometry& axis() const noexcept { return rod_.axis_geometry(); }
   const TieRodGeometry& tie_rod() const noexcept { return rod_; }
-  bool vertical_load_moment() const noexcept { return vertical_; }
+  const VerticalLoadMomentModel& vertical_load_moment() const noexcept { return vertical_; }
 
  private:
   CornerMoments external_moments(double fy, double fz, double wheel_steer_angle, double arm_angle) const noexcept;
 
   TieRodGeometry rod_;
   std::optional<LeverArmTable> lever_table_;
-  bool vertical_;
+  VerticalLoadMomentModel vertical_;
+  double reset_vertical_moment_ = 0.0;  // m_v at the reset state [N m]
 };
 
 }  // namespace tyrefric::geometry
