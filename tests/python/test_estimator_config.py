@@ -164,3 +164,28 @@ def test_bundled_car_is_built_from_the_reference_data(reference_dir):
     table = bundled["sensors"]["wheel_load"]
     assert table["wheel_load_kg"][table["arm_angle_deg"].index(0.0)] == 450.0
     assert np.allclose(np.diff(table["wheel_load_kg"]) / np.diff(table["arm_angle_deg"]), 16.0)
+
+
+def test_vertical_load_moment_modes_and_the_reset_state():
+    """estimator.vertical_load_moment: the piezo chain's view is the default of the reference car;
+    booleans of older files still read as none / absolute; the reset load defaults to the static
+    front wheel load m g l_R / (2 L) and its arm angle comes from the wheel-load table."""
+    import tyrefric
+    from tyrefric.config import ConfigError, config_from_mapping, read_document
+
+    est = tyrefric.load_config().to_dict()["estimator"]
+    assert est["vertical_load_moment"] == "relative_to_reset"
+    assert est["vertical_load_reset_load"] == pytest.approx(1590.0 * 9.80665 * 1.48 / (2 * 2.57))
+    # 450 kg at 0 deg, 16 kg per deg (the bundled table): 4490 N (457.8 kg) is 0.49 deg.
+    load_kg = est["vertical_load_reset_load"] / 9.80665
+    assert est["vertical_load_reset_arm_angle"] == pytest.approx(math.radians((load_kg - 450.0) / 16.0), rel=1e-9)
+    doc = read_document()
+    for value, mode in ((False, "none"), (True, "absolute"), ("absolute", "absolute"), ("none", "none")):
+        doc["estimator"]["vertical_load_moment"] = value
+        assert config_from_mapping(doc).to_dict()["estimator"]["vertical_load_moment"] == mode
+    doc["estimator"]["vertical_load_moment"] = "relative_to_reset"
+    doc["estimator"]["vertical_load_reset_load_n"] = 4000.0
+    assert config_from_mapping(doc).to_dict()["estimator"]["vertical_load_reset_load"] == 4000.0
+    doc["estimator"]["vertical_load_moment"] = "relative"
+    with pytest.raises(ConfigError, match="vertical_load_moment"):
+        config_from_mapping(doc)

@@ -20,12 +20,16 @@ from tyrefric.sim.config import load_sim_config
 
 DRIVE = "steady_high_mu"
 FLAG_WITHIN_S = {"tie_rod_frozen": 0.6, "tie_rod_drift": 0.5}  # others: 0.3
-MAX_EXCESS_ERROR = {"tie_rod_drift": 0.35}  # others: 0.1
+# tie_rod_frozen: 0.25-0.28 since issue 18's truth chain (the frozen value stays valid for the
+# 0.5 s stuck time while the true moment, now with the wheel-load term, keeps changing); was <= 0.1.
+MAX_EXCESS_ERROR = {"tie_rod_drift": 0.35, "tie_rod_frozen": 0.35}  # others: 0.1
 
 
 @pytest.fixture(scope="module")
 def setup():
-    config = load_sim_config()
+    # The ideal car (no toe, ratio error, biases, relaxation): the injected fault is then the only
+    # imperfection beyond noise and the piezo chain, which is what the bounds are stated for.
+    config = load_sim_config().ideal_car()
     est = tyrefric.load_config(str(config.vehicle_config_path))
     return config, est, rb.run_drive(DRIVE, config, est)
 
