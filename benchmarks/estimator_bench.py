@@ -73,7 +73,7 @@ def samples(config, n: int, seed: int = 1) -> pd.DataFrame:
     })
 
 
-# ---- the same equations in NumPy (METHOD.md 2-6) ------------------------------------------
+# ---- the same equations in NumPy (docs/method.md 2-6) ------------------------------------------
 
 def _unit(v):
     return v / np.linalg.norm(v, axis=-1, keepdims=True)

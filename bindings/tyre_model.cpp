@@ -63,7 +63,7 @@ void bind_magic_formula(py::module_& m) {
       .def_static("from_tir_text", &tyre::MagicFormulaTyre::from_tir_text, py::arg("text"), py::arg("source"))
       .def("coefficients", [](const tyre::MagicFormulaTyre& t) { return coefficients_dict(t.coefficients()); })
       .def("evaluate_batch", &mf_evaluate, py::arg("alpha"), py::arg("fz"), py::arg("friction_scaling"),
-           "Pure lateral Fy, Mz, trails and truth mu over equal-length float64 arrays (METHOD.md 0 signs).")
+           "Pure lateral Fy, Mz, trails and truth mu over equal-length float64 arrays (docs/method.md 0 signs).")
       .def("friction_coefficient", &tyre::MagicFormulaTyre::friction_coefficient, py::arg("fz"),
            py::arg("friction_scaling") = 1.0)
       .def(

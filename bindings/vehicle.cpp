@@ -1,4 +1,4 @@
-// Python bindings of the vehicle area (METHOD.md 2) for a configured car, as batch functions
+// Python bindings of the vehicle area (docs/method.md 2) for a configured car, as batch functions
 // over equal-length float64 arrays (the Python layer broadcasts); loops run without the GIL.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generate the example bench records in python/tyrefric/data/bench/ with known true parameters.
 
-Each record imitates one bench procedure of METHOD.md 7 (thesis 4.4) with realistic
+Each record imitates one bench procedure of docs/method.md 7 (thesis 4.4) with realistic
 imperfections; the true parameters used go into bench/truths.json beside the records, so
 the tests know the answer without trusting the calibration code. Deterministic (fixed seeds,
 fixed number formats): running it again reproduces the files byte for byte.

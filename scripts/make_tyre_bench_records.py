@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Generate the example tyre bench records in python/tyrefric/data/bench/ with known truths.
 
-Records (columns fz_n, slip_angle_deg, fy_n, mz_nm; METHOD.md 0 signs):
+Records (columns fz_n, slip_angle_deg, fy_n, mz_nm; docs/method.md 0 signs):
 
-- tyre_brush_sweeps.csv: the parabolic brush (METHOD.md 5) with mu = 1.0, C_alpha = 60 kN/rad
+- tyre_brush_sweeps.csv: the parabolic brush (docs/method.md 5) with mu = 1.0, C_alpha = 60 kN/rad
   and half length a(Fz) = 0.045 / 0.060 / 0.075 m at 2000 / 4000 / 6000 N, so the zero-slip
   trail is t0 = a/3 exactly; slip -8 ... 8 deg (0.01 deg steps within +-1 deg), Gaussian
   noise 2 N on Fy and 0.03 N m on Mz. For ``tyrefric calibrate trail``.

@@ -1,4 +1,4 @@
-// tyrefric_estimate: run the friction estimator over a CSV of physical signals (METHOD.md 1
+// tyrefric_estimate: run the friction estimator over a CSV of physical signals (docs/method.md 1
 // column names; header required; wheel_speed_* and stale_signals optional) and write every
 // output column as CSV with round-trip precision. The ECU prototype's offline twin of
 // tyrefric.Estimator.run, and the C++ side of the cross-language identity test.

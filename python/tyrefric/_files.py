@@ -142,7 +142,7 @@ class StagedOutputs:
         return tmp
 
     def commit(self) -> None:
-        for tmp, target, mode in self._staged:
+        for tmp, _target, mode in self._staged:
             os.chmod(tmp, mode)
         for tmp, target, _ in self._staged:
             os.replace(tmp, target)

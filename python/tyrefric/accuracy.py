@@ -35,7 +35,6 @@ import math
 import multiprocessing
 import os
 import pathlib
-import re
 import time
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
@@ -51,8 +50,9 @@ WRONG_THRESHOLD = 0.15   # |error| above this while valid is "confidently wrong"
 FOLLOW_TOLERANCE = 0.1   # a surface change is followed once the valid estimate is this close [-]
 FOLLOW_HOLD_S = 0.2      # ... and stays so for this long [s]
 
-#: Wear applied to a truth tyre after calibration: property-file scaling factors multiplied in.
-WEAR_SCALING = {"LKY": 0.88, "LTR": 1.15, "LRES": 1.20}
+#: Wear applied to a truth tyre after calibration: property-file scaling factors multiplied in
+#: (tyrefric.sim.truth_tyre.WORN_FACTORS: cornering stiffness -12 %, peak trail +15 %, residual torque +20 %).
+from tyrefric.sim.truth_tyre import WORN_FACTORS as WEAR_SCALING  # noqa: E402
 
 THESIS_DRIVES = ("steady_high_mu", "steady_low_mu", "mu_split", "ramp_high_to_low")
 CONFIGS = ("default", "brush_footprint", "brush_effective_trail", "calibrated")
@@ -82,23 +82,6 @@ def default_tyre_dir() -> pathlib.Path:
 
 # --- Truth tyres --------------------------------------------------------------------------
 
-def scaled_property_text(text: str, factors: Dict[str, float]) -> str:
-    """Property-file text with each [SCALING_COEFFICIENTS] factor multiplied by ``factors[name]``
-    (a factor the file does not have is 1 and is added)."""
-    for key, factor in factors.items():
-        pattern = re.compile(rf"^(\s*{key}\s*=\s*)([^\s$!]+)(.*)$", re.MULTILINE | re.IGNORECASE)
-        match = pattern.search(text)
-        if match:
-            value = float(match.group(2).strip("'\"")) * factor
-            text = text[:match.start()] + f"{match.group(1)}{value!r}{match.group(3)}" + text[match.end():]
-        elif re.search(r"^\[SCALING_COEFFICIENTS\]", text, re.MULTILINE | re.IGNORECASE):
-            text = re.sub(r"^(\[SCALING_COEFFICIENTS\].*)$", rf"\1\n{key:<25}= {factor!r}", text, count=1,
-                          flags=re.MULTILINE | re.IGNORECASE)
-        else:
-            text += f"\n[SCALING_COEFFICIENTS]\n{key:<25}= {factor!r}\n"
-    return text
-
-
 @dataclass(frozen=True)
 class TruthTyre:
     name: str                     # file stem, plus "_worn"
@@ -109,6 +92,8 @@ class TruthTyre:
 
 def truth_tyres(files: Sequence[pathlib.Path], work_dir: pathlib.Path) -> List[TruthTyre]:
     """Each file as it is, and its worn variant (written into ``work_dir``)."""
+    from tyrefric.sim.truth_tyre import worn_property_text
+
     out = []
     work_dir.mkdir(parents=True, exist_ok=True)
     for f in files:
@@ -117,7 +102,7 @@ def truth_tyres(files: Sequence[pathlib.Path], work_dir: pathlib.Path) -> List[T
             raise ValueError(f"truth tyre {f}: file not found")
         out.append(TruthTyre(f.stem, f, f, False))
         worn = work_dir / f"{f.stem}_worn.tir"
-        text = scaled_property_text(f.read_text(encoding="latin-1"), WEAR_SCALING)
+        text = worn_property_text(f.read_text(encoding="latin-1"))
         worn.write_text(f"$ {f.name} worn for the accuracy scorecard: scaling factors x {WEAR_SCALING}\n" + text,
                         encoding="latin-1")
         out.append(TruthTyre(f"{f.stem}_worn", worn, f, True))
@@ -134,10 +119,8 @@ def sim_config_for(tyre_file: pathlib.Path):
     """The bundled simulation config with ``tyre_file`` as its truth tyre, unscaled."""
     from tyrefric.sim.config import load_sim_config
 
-    config = load_sim_config()
-    truth = dataclasses.replace(config.truth_tyre, model="magic_formula", property_file=pathlib.Path(tyre_file),
-                                trail_scaling=1.0, residual_torque_scaling=1.0)
-    return dataclasses.replace(config, truth_tyre=truth, step_s=STEP_S)
+    config = load_sim_config().with_truth_tyre(tyre_file)  # the realistic car: toe, compliance, ratio error, ...
+    return dataclasses.replace(config, step_s=STEP_S)
 
 
 # --- Configurations -----------------------------------------------------------------------
@@ -180,7 +163,6 @@ def estimator_configs(tyre_file: pathlib.Path, out_dir: pathlib.Path) -> Dict[st
         calibrated.unlink()
     # The user's workflow, literally: the command line's calibration of the truth tyre's own file.
     args = ["calibrate", "characteristic", str(tyre_file), "--config", str(base), "-o", str(calibrated)]
-    args += ["--loads", "1900,3000,4000,5000,6000,7000"]  # MERGE-TODO: drop once the default grid covers the config
     import contextlib
     import io
 

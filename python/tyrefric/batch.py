@@ -177,7 +177,7 @@ def expand_logs(logs: Union[PathLike, Iterable[PathLike]]) -> List[Tuple[str, in
         url = _is_url(text)
         protocol = fs.protocol[0] if isinstance(fs.protocol, (tuple, list)) else fs.protocol
 
-        def name(p: str) -> str:
+        def name(p: str, protocol=protocol, fs=fs, url=url) -> str:
             # Local files by their absolute path (also when named file://...), so a log named
             # both ways is one log; other filesystems by their full URL.
             if protocol in ("file", "local"):
@@ -389,11 +389,12 @@ def process_log(item: LogItem, bundle: ConfigBundle, out: str, position: Optiona
             raise LogError(f"{item.source}: {err}") from None
         stats = df.attrs.pop("stats")
         _check(stats, item.source, len(df))
+    # The fixes are on the log's clock; replay's t counts from the first frame, t_absolute is that clock.
     if fixes is not None:
-        lat, lon = position_at(df["t"].to_numpy(), fixes, position.max_gap_s)  # type: ignore[union-attr]
+        lat, lon = position_at(df["t_absolute"].to_numpy(), fixes, position.max_gap_s)  # type: ignore[union-attr]
         df["latitude_deg"] = lat
         df["longitude_deg"] = lon
-    date = item.date if item.date != UNKNOWN else _log_date(df["t"].to_numpy())
+    date = item.date if item.date != UNKNOWN else _log_date(df["t_absolute"].to_numpy())
     rel = f"{partition_dir(item.car, date)}/{item.output}"
     record = {
         "version": version, "config_hash": bundle.hash, "config": bundle.name, "source": item.source,
@@ -464,7 +465,7 @@ def _progress(futures, stream: TextIO, started: float) -> None:
         return
     n = len(futures)
     last = -1
-    for count, fut in enumerate(as_completed(futures), start=1):
+    for count, _done in enumerate(as_completed(futures), start=1):
         tenth = count * 10 // n
         if tenth > last:
             last = tenth

@@ -1,4 +1,4 @@
-"""The stiff-carcass parabolic brush tyre model and its inversion (METHOD.md 5-6).
+"""The stiff-carcass parabolic brush tyre model and its inversion (docs/method.md 5-6).
 
 Scalars and NumPy arrays broadcast; the per-sample loop runs in C++. Bad samples
 (non-finite, Fz <= 0, a <= 0, C_alpha <= 0) come back with ``Regime.invalid_input``

@@ -81,7 +81,7 @@ class Characteristic:
 
 
 def brush() -> Characteristic:
-    """The ideal parabolic brush (METHOD.md 5-6): today's behaviour."""
+    """The ideal parabolic brush (docs/method.md 5-6): today's behaviour."""
     return Characteristic(_ch.TyreCharacteristic.brush())
 
 

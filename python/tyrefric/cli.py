@@ -360,7 +360,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.set_defaults(func=_cmd_replay)
     calibrate = sub.add_parser(
         "calibrate",
-        help="bench calibration: data file -> config entries (METHOD.md 7)",
+        help="bench calibration: data file -> config entries (docs/method.md 7)",
         description="Calibrate a sensor or model from a bench record; writes a copy of the config "
         "(never overwrites without --in-place) and optionally a PNG of data and fit.",
     )

@@ -1,8 +1,8 @@
-"""The friction estimator (METHOD.md 2-6) on a configured car.
+"""The friction estimator (docs/method.md 2-6) on a configured car.
 
 ``Estimator(config).step(sample_dict) -> dict`` for one sample, ``.run(DataFrame) ->
 DataFrame`` over a whole record (the loop runs in C++ over NumPy columns), ``.reset()``.
-Input names are METHOD.md section 1's; outputs are ``OUTPUT_COLUMNS``. Flags are decoded by
+Input names are docs/method.md section 1's; outputs are ``OUTPUT_COLUMNS``. Flags are decoded by
 ``decode_flags``.
 """
 

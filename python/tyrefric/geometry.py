@@ -1,4 +1,4 @@
-"""Suspension and steering geometry of a configured car (METHOD.md 3), one front corner at a time.
+"""Suspension and steering geometry of a configured car (docs/method.md 3), one front corner at a time.
 
 ``side`` is ``"left"``/``"fl"`` or ``"right"``/``"fr"``. Angles in rad, forces in N, moments in
 N m. ``tie_rod_force`` runs the moment balance forwards (tyre forces -> measured tie-rod

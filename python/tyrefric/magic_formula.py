@@ -1,7 +1,7 @@
 """Pacejka's Magic Formula tyre, pure lateral slip at zero camber (MF 5.2 and 6.1 ``.tir``).
 
 The numerics are C++ (``tyrefric::tyre::MagicFormulaTyre``): one implementation for the
-simulator's truth tyre and the calibration. Slip angles follow METHOD.md section 0
+simulator's truth tyre and the calibration. Slip angles follow docs/method.md section 0
 (positive alpha gives positive Fy); property files use the ISO/TYDEX slip angle of the
 opposite sign, converted inside (alpha_ISO = -alpha; Fy and Mz are the same quantities in both).
 ``Mz = -pneumatic_trail * Fy + residual_torque``. Formats: FITTYP 6/21 or PROPERTY_FILE_FORMAT

@@ -1,4 +1,4 @@
-"""Vehicle quantities of a configured car (METHOD.md 2); scalars and arrays broadcast."""
+"""Vehicle quantities of a configured car (docs/method.md 2); scalars and arrays broadcast."""
 
 from __future__ import annotations
 

@@ -121,7 +121,11 @@ def test_failure_record_and_summary(fleet, batch_out):
     assert len(rows) == 1
     assert rows[0]["source"] == str(fleet["corrupt"].resolve())
     assert rows[0]["attempts"] == "2"  # tried, retried once
-    assert "no frame on a configured bus" in rows[0]["error"] and "unreadable lines" in rows[0]["error"]
+    # The replay's own refusal (tyrefric.pipeline), prefixed with the source.
+    assert rows[0]["error"].startswith(f"LogError: {fleet['corrupt'].resolve()}: ")
+    assert "no CAN frame could be read (" in rows[0]["error"]
+    assert "bad lines: not a CAN log of this format?); configured buses: optical (can1), tie_rod (can2), vehicle (can0)" \
+        in rows[0]["error"]
     summary = json.loads((out / "batch_summary.json").read_text())
     assert len(summary["written"]) == 19 and summary["skipped"] == [] and len(summary["failed"]) == 1
     assert summary["exit_status"] == 1 and summary["workers"] == 2
@@ -253,7 +257,7 @@ def test_gnss_frames_leave_the_estimates_unchanged_and_carry_the_truth_position(
     # Decoded position against the simulator's truth of the antenna (0.3 m noise, 50 ms latency corrected).
     result = pd.read_parquet(_results(out)[str(drive.resolve())])
     truth = pd.read_csv(fleet["drives"][1].with_name("run1.truth.csv"))
-    t = result["t"].to_numpy() - LOG_EPOCH_NS / 1e9
+    t = result["t_absolute"].to_numpy() - LOG_EPOCH_NS / 1e9  # the log's clock; the truth counts from the epoch
     inside = (t > 0.2) & (t < 3.8)
     lat_true = np.degrees(np.interp(t[inside], truth["t"], truth["gnss_latitude"]))
     lon_true = np.degrees(np.interp(t[inside], truth["t"], truth["gnss_longitude"]))
@@ -311,7 +315,8 @@ def test_logs_the_configuration_does_not_describe_fail_with_their_reason(fleet, 
     renamed.write_text(re.sub(r"\) can(\d) ", r") vcan\1 ", text))
     bundle = batch.ConfigBundle.from_path(CONFIG)
     item = batch.LogItem(str(renamed), renamed.stat().st_size, "x", "2026-12-01", "x.parquet")
-    with pytest.raises(batch.LogError, match=r"no frame on a configured bus .* on other interfaces"):
+    with pytest.raises(batch.LogError, match=r"no frame is on a configured bus \(\d+ frames on vcan\d, vcan\d, vcan\d\); "
+                                             r"configured buses: optical \(can1\), tie_rod \(can2\), vehicle \(can0\)"):
         batch.process_log(item, bundle, str(tmp_path / "out"), batch.PositionSource(), tyrefric.__version__)
     stats = tyrefric.replay(fleet["inputs"][0], CONFIG).attrs["stats"]
     on_buses = sum(stats["frames_per_bus"].values())

@@ -1,4 +1,4 @@
-"""Arm-angle sensor calibration (METHOD.md 7.2) against the generator's known line and bow.
+"""Arm-angle sensor calibration (docs/method.md 7.2) against the generator's known line and bow.
 
 The multipoint record has 19 angles with 0.5 mV noise per output (0.71 mV on U1 - U2):
 least squares gives std(s) = sigma / sqrt(sum theta^2) and std(zero) = sigma / sqrt(N) on

@@ -1,4 +1,4 @@
-"""Contact length (METHOD.md 4, 7.4): table and power law against the generator's k and n,
+"""Contact length (docs/method.md 4, 7.4): table and power law against the generator's k and n,
 threshold crossings against the closed form of the generator's profile shape, and the
 thesis' own table (appendix A2) read back unchanged."""
 

@@ -1,4 +1,4 @@
-"""Tie-rod chain calibration (METHOD.md 7.1) against the generator's known sensitivity.
+"""Tie-rod chain calibration (docs/method.md 7.1) against the generator's known sensitivity.
 
 Tolerances come from closed forms of the estimators' noise, evaluated with the generator's
 noise levels (not from the code's own confidence output):

@@ -1,4 +1,4 @@
-"""Wheel-load table (METHOD.md 7.3) from the generator's sweeps with hysteresis and saturation.
+"""Wheel-load table (docs/method.md 7.3) from the generator's sweeps with hysteresis and saturation.
 
 Generator truths: angle = (load - 450 kg) / 16 kg/deg inside 200 ... 700 kg, 10 % of that slope
 outside; down sweeps read +0.5 deg, up sweeps -0.5 deg (1 deg hysteresis); noise 0.04 deg;

@@ -38,16 +38,29 @@ def _toml(path):
         return tomllib.load(f)
 
 
+def _thesis_split(path):
+    import tomllib
+
+    with open(path, "rb") as f:
+        doc = tomllib.load(f)
+    doc["estimator"]["lateral_force_split"] = "load"
+    doc["estimator"]["model_error"] = {"lateral_force_relative": 0.0, "trail_relative": 0.0}
+    return tyrefric.config_from_mapping(doc, str(path))
+
+
 def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys):
     out = tmp_path / "calibrated.toml"
     assert cli_main(REGENERATE + ["-o", str(out)]) == 0
     capsys.readouterr()
     fresh, bundled = _toml(out), _toml(CALIBRATED)
     assert fresh == bundled  # the command in docs/characteristic.md regenerates the file
-    # ... and it is the default car with only the characteristic replaced.
+    # ... and it is the default car with only the characteristic and the tyre's own cornering
+    # stiffness (for the slip-angle split) replaced.
     default = _toml(DATA / "golf_mk5_variant.toml")
     assert default["tyre"]["characteristic"] == {"kind": "brush"}
+    assert fresh["tyre"]["cornering_stiffness"]["fz_n"] != default["tyre"]["cornering_stiffness"]["fz_n"]
     del default["tyre"]["characteristic"], fresh["tyre"]["characteristic"]
+    del default["tyre"]["cornering_stiffness"], fresh["tyre"]["cornering_stiffness"]
     assert fresh == default
 
 
@@ -131,8 +144,10 @@ CASES = [(radius, u) for radius in (40.0, -40.0) for u in (0.6, 0.7, 0.8, 0.85)]
 
 @pytest.mark.parametrize("radius,u", CASES)
 def test_closed_loop_with_the_mf_truth_calibrated_within_two_percent_brush_reported(truth_tyre, radius, u):
-    calibrated = tyrefric.Estimator(tyrefric.load_config(CALIBRATED))
-    thesis = tyrefric.Estimator(tyrefric.load_config())
+    # The frames below share the axle force by wheel load (thesis 6.6) and are exact: the estimators
+    # run that same split without model error, so the table's own inversion is what is measured.
+    calibrated = tyrefric.Estimator(_thesis_split(CALIBRATED))
+    thesis = tyrefric.Estimator(_thesis_split(DATA / "golf_mk5_variant.toml"))
     frame, mu, fz = mf_cornering(calibrated.config, truth_tyre, 12.0, radius, u, u)
     cal = calibrated.run(frame).iloc[-1]
     bru = thesis.run(frame).iloc[-1]

@@ -223,16 +223,43 @@ def _cases():
         ("evaluate-bad-tolerance", lambda w: [E, f"{w}/results.csv", f"{w}/truth.csv", "--follow-tolerance", "nan"],
          ["--follow-tolerance"]),
     ]
+    # --- fleet: batch, fleet-report, friction-map (-o a_dir exists: batch makes OUT before it expands LOGS)
+    cases += [
+        ("batch-logs-match-nothing", lambda w: ["batch", f"{w}/nowhere/*.log", "--config", f"{w}/car.toml", "-o",
+                                                f"{w}/a_dir"], ["LOGS", "nowhere", "matches no file"]),
+        ("batch-config-missing", lambda w: ["batch", f"{w}/drive.log", "--config", f"{w}/nope.toml", "-o",
+                                            f"{w}/a_dir"], ["nope.toml"]),
+        ("fleet-report-no-results", lambda w: ["fleet-report", f"{w}/a_dir"], ["a_dir", "no batch results"]),
+        ("friction-map-no-results", lambda w: ["friction-map", f"{w}/a_dir"], ["a_dir", "no batch results"]),
+    ]
+    # --- accuracy: the inputs and outputs are checked before the (long) run
+    A = "accuracy"
+    cases += [
+        ("accuracy-tyres-missing", lambda w: [A, "--tyres", f"{w}/nope.tir", "-o", f"{w}/acc.md"],
+         ["--tyres", "nope.tir", "no such file"]),
+        ("accuracy-tyres-directory", lambda w: [A, "--tyres", f"{w}/a_dir", "-o", f"{w}/acc.md"],
+         ["--tyres", "a_dir", "directory"]),
+        ("accuracy-o-missing-dir", lambda w: [A, "-o", f"{w}/nowhere/acc.md"], ["-o", "nowhere", "does not exist"]),
+        ("accuracy-o-directory", lambda w: [A, "-o", f"{w}/a_dir"], ["-o", "a_dir", "directory"]),
+        ("accuracy-csv-onto-config", lambda w: [A, "-o", f"{w}/acc.md", "--csv", f"{w}/car_symlink.toml"],
+         ["--csv", "car_symlink.toml"]),
+        ("accuracy-unknown-drive", lambda w: [A, "-o", f"{w}/acc.md", "--drives", "moon"], ["--drives", "moon"]),
+    ]
     return cases
 
 
 CASES = _cases()
 
 
+def _subcommand(case_id, names):
+    """The subcommand a case id starts with (the longest: 'fleet-report-x' is fleet-report's)."""
+    return max((n for n in names if case_id == n or case_id.startswith(n + "-")), key=len, default=None)
+
+
 def test_the_table_covers_every_subcommand():
     parser = build_parser()
     sub = next(a for a in parser._subparsers._group_actions if a.dest == "command")  # noqa: SLF001
-    covered = {argv_id.split("-")[0] for argv_id, _, _ in CASES}
+    covered = {_subcommand(argv_id, sub.choices) for argv_id, _, _ in CASES}
     assert covered == set(sub.choices)
     workflows = {c[0][len("calibrate-"):].split("-config-")[0] for c in CASES
                  if c[0].startswith("calibrate-") and c[0].endswith("-config-missing")}

@@ -23,6 +23,17 @@ def config():
     return tyrefric.load_config()
 
 
+@pytest.fixture(scope="module")
+def thesis_config():
+    """The thesis route: cornering() shares the axle force by wheel load (thesis 6.6) and builds
+    Mz with the estimator's own brush, so the default's slip-angle split and model-error sigma
+    would test a different estimator (as thesis_route() in tests/cpp/estimator)."""
+    document = tyrefric.config.read_document()
+    document["estimator"]["lateral_force_split"] = "load"
+    document["estimator"]["model_error"] = {"lateral_force_relative": 0.0, "trail_relative": 0.0}
+    return tyrefric.config_from_mapping(document, "thesis route")
+
+
 def cornering(config, vx, radius, mu_fl, mu_fr, n=200, dt=0.01, t0=0.0):
     """Steady cornering samples and the true adhesion fraction of each wheel."""
     d = config.to_dict()
@@ -58,7 +69,8 @@ def cornering(config, vx, radius, mu_fl, mu_fr, n=200, dt=0.01, t0=0.0):
 
 @pytest.mark.parametrize("vx", [9.0, 12.0, 15.0])
 @pytest.mark.parametrize("radius", [40.0, -40.0])
-def test_closed_loop_recovers_mu_within_one_percent(config, vx, radius):
+def test_closed_loop_recovers_mu_within_one_percent(thesis_config, vx, radius):
+    config = thesis_config
     _, _, usage = cornering(config, vx, radius, 1.0, 1.0)
     est = tyrefric.Estimator(config)
     for lam in np.linspace(0.1, 0.9, 9):
@@ -76,7 +88,8 @@ def test_closed_loop_recovers_mu_within_one_percent(config, vx, radius):
             assert "measurement_accepted" in decode_flags(int(last[f"flags_{w}"]))
 
 
-def test_step_change_on_one_wheel_is_followed_within_the_configured_time(config):
+def test_step_change_on_one_wheel_is_followed_within_the_configured_time(thesis_config):
+    config = thesis_config
     follow = config.to_dict()["estimator"]["fusion"]["follow_time_s"]
     before, _, _ = cornering(config, 12.0, 40.0, 1.0, 0.9, n=300)
     after, _, _ = cornering(config, 12.0, 40.0, 0.5, 0.9, n=int(round(follow / 0.01)) + 1, t0=3.0)

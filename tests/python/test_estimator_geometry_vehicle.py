@@ -1,4 +1,4 @@
-"""Geometry and vehicle functions from Python against the hand calculations of METHOD.md 2-3."""
+"""Geometry and vehicle functions from Python against the hand calculations of docs/method.md 2-3."""
 
 from __future__ import annotations
 

@@ -56,16 +56,19 @@ def test_progress_bar_into_a_log_writes_one_line_per_tenth():
 
 
 def test_evaluate_statistics_against_a_hand_made_case(tmp_path, capsys):
-    """Truth mu 1.0 then 0.4 from t = 5 s; the estimate is 1.1 (valid) until 5.5 s, then 0.45."""
+    """Truth mu 1.0 then 0.4 from t = 5 s; the estimate is 1.1 until 5.5 s, then 0.45. The
+    estimator flags it invalid (estimate_invalid, bit 24 of flags_fl) from 8 s to 9 s, where it is
+    set to 3.0: statistics count only the 900 valid samples, so a leak of the invalid ones fails."""
     t = np.round(np.arange(0.0, 10.0, 0.01), 10)
     truth = pd.DataFrame({"t": t, "mu_fl": np.where(t < 5.0, 1.0, 0.4), "surface_mu_fl": np.where(t < 5.0, 1.0, 0.4),
                           "mu_used_fl": 0.3})
-    est = np.where(t < 5.5, 1.1, 0.45)
+    invalid = (t >= 8.0) & (t < 9.0)
+    est = np.where(t < 5.5, 1.1, np.where(invalid, 3.0, 0.45))
     results = pd.DataFrame({"t": t, "mu_potential_fl": est, "mu_used_fl": 0.3, "mu_available_fl": est - 0.3,
-                            "time_since_update_fl": 0.0})
+                            "time_since_update_fl": 0.0, "flags_fl": np.where(invalid, 1 << 24, 0)})
     (e,) = evaluation.evaluate(results, truth, wheels=("fl",))
-    err = est - truth["mu_fl"].to_numpy()
-    assert e.coverage == 1.0
+    err = (est - truth["mu_fl"].to_numpy())[~invalid]
+    assert e.coverage == pytest.approx(0.9)
     assert e.bias == pytest.approx(err.mean())
     assert e.rmse == pytest.approx(np.sqrt(np.mean(err ** 2)))
     assert e.p95_abs_error == pytest.approx(np.percentile(np.abs(err), 95))

@@ -76,8 +76,8 @@ def test_suffix_chooses_the_reader():
 
 def test_channels_come_from_the_config(config):
     # Interfaces can0/can1/can2: python-can's channel2int numbers, TRC counting from 1.
-    assert default_channels(config) == {"0": "vehicle", "1": "optical", "2": "tierod"}
-    assert default_channels(config, 1) == {"1": "vehicle", "2": "optical", "3": "tierod"}
+    assert default_channels(config) == {"0": "vehicle", "1": "optical", "2": "tie_rod"}
+    assert default_channels(config, 1) == {"1": "vehicle", "2": "optical", "3": "tie_rod"}
 
 
 @pytest.mark.parametrize("suffix", FORMATS)
@@ -125,8 +125,10 @@ def test_error_frames_survive_the_python_can_path(config, tmp_path):
 def test_streaming_gives_the_replay_rows(drive, reference, config):
     rows = list(tyrefric.iter_estimates(iter(candump_messages(drive)), config))
     streamed = pd.DataFrame(rows)
-    assert list(streamed.columns) == list(reference.columns)
-    pd.testing.assert_frame_equal(streamed, reference, check_dtype=False, check_exact=True)
+    # The stream has no first frame to count from: its t is the bus clock, replay's t_absolute.
+    assert list(streamed.columns) + ["t_absolute"] == list(reference.columns)
+    on_bus_clock = reference.drop(columns="t_absolute").assign(t=reference["t_absolute"])
+    pd.testing.assert_frame_equal(streamed, on_bus_clock, check_dtype=False, check_exact=True)
     seen = []
     assert tyrefric.replay_stream(candump_messages(drive), seen.append, config) == len(reference)
     assert seen[-1] == rows[-1]

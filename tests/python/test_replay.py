@@ -37,6 +37,17 @@ def config():
 
 
 @pytest.fixture(scope="module")
+def thesis_config():
+    """sensor_frame() shares the axle force by wheel load (thesis 6.6), as test_estimator.py's
+    thesis route does. The default's slip-angle split feeds each wheel's trusted fused mu back
+    into its Fy, so the per-sample columns would carry the estimator's history and a reset
+    estimator could not reproduce them row for row."""
+    document = tyrefric.config.read_document()
+    document["estimator"]["lateral_force_split"] = "load"
+    return tyrefric.config_from_mapping(document, "thesis route")
+
+
+@pytest.fixture(scope="module")
 def dbs():
     return {name: cantools.database.load_file(str(DBC_DIR / f"{name}.dbc"))
             for name in ("vehicle_esc", "correvit_s350", "bk5150_canopen", "arm_angle_adc", "estimator_output")}
@@ -170,12 +181,18 @@ QUANTUM = {
 SETTLED = 20  # rows: the amplifier settle time (50 ms) after the first "measure" frame
 
 
-def test_replay_equals_estimator_run_on_the_quantised_inputs(config, encoded):
+def test_replay_equals_estimator_run_on_the_quantised_inputs(thesis_config, encoded):
+    config = thesis_config
     df, quantised, path = encoded
     out = tyrefric.replay(path, config)
-    assert list(out.columns) == list(OUTPUT_COLUMNS) + ["stale_signals"]
+    assert list(out.columns) == list(OUTPUT_COLUMNS) + ["stale_signals", "t_absolute"]
     assert len(out) == len(df)
-    np.testing.assert_allclose(out["t"].to_numpy(), (T0_NS + np.arange(len(df)) * DT_NS) * 1e-9, rtol=0, atol=1e-6)
+    # t counts from the log's first frame (the heartbeat at T0_NS); t_absolute is the log's clock.
+    # Both come from the double stamp near 1.7e9 s, resolved to 2.4e-7 s.
+    assert out.attrs["stats"]["first_frame_ns"] == T0_NS
+    np.testing.assert_allclose(out["t"].to_numpy(), np.arange(len(df)) * DT_NS * 1e-9, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(out["t_absolute"].to_numpy(), (T0_NS + np.arange(len(df)) * DT_NS) * 1e-9,
+                               rtol=0, atol=1e-6)
     assert (out["stale_signals"].iloc[SETTLED:] == 0).all()
     assert out.attrs["stats"]["decode_errors"] == 0 and out.attrs["stats"]["checksum_failures"] == 0
     assert out.attrs["stats"]["counter_gaps"] == 0
@@ -183,6 +200,7 @@ def test_replay_equals_estimator_run_on_the_quantised_inputs(config, encoded):
     # seen the stale start-up rows; a reset estimator starts on the first clean one).
     ref = tyrefric.Estimator(config).run(quantised.iloc[SETTLED:].reset_index(drop=True))
     got = out.iloc[SETTLED:].reset_index(drop=True)
+    np.testing.assert_allclose(got["t"].to_numpy(), ref["t"].to_numpy(), rtol=0, atol=1e-6)  # one time base
     # The fusion state differs only through the start-up rows; compare the per-sample columns exactly
     # (float rounding of the unit conversions, ~1e-12) and the fused ones after they converge.
     for column in ("mu_potential_mz_fl", "mu_potential_mz_fr", "adhesion_fraction_fl", "adhesion_fraction_fr",
@@ -198,7 +216,8 @@ def test_replay_equals_estimator_run_on_the_quantised_inputs(config, encoded):
     np.testing.assert_allclose(got["mu_potential_fl"].to_numpy()[-100:], ref["mu_potential_fl"].to_numpy()[-100:], rtol=2e-3)
 
 
-def test_replay_is_within_the_dbc_quantisation_of_the_original(config, encoded):
+def test_replay_is_within_the_dbc_quantisation_of_the_original(thesis_config, encoded):
+    config = thesis_config
     df, quantised, path = encoded
     out = tyrefric.replay(path, config).iloc[SETTLED:].reset_index(drop=True)
     exact = tyrefric.Estimator(config).run(df.iloc[SETTLED:].reset_index(drop=True))
@@ -280,7 +299,7 @@ def test_cli_replay_writes_csv_and_plot(encoded, tmp_path):
     assert main(["replay", str(path), "--config", str(tyrefric.default_config_path()), "-o", str(csv),
                  "--plot", str(png)]) == 0
     table = pd.read_csv(csv)
-    assert list(table.columns) == list(OUTPUT_COLUMNS) + ["stale_signals"]
+    assert list(table.columns) == list(OUTPUT_COLUMNS) + ["stale_signals", "t_absolute"]
     pd.testing.assert_series_equal(table["mu_potential_fl"], tyrefric.replay(path)["mu_potential_fl"], rtol=1e-15)
     assert png.stat().st_size > 10_000
     assert main(["replay", "vehicle", "--config", str(tyrefric.default_config_path()), "-o", str(csv)]) == 2

@@ -1,4 +1,4 @@
-"""Fault-injection drives (issue 7) on the high-mu steady corner, reduced to 5 s: for each fault
+"""Fault-injection drives (issue 7) on the steady corners, reduced to 5 s: for each fault
 the estimator flags within a stated time, the fault adds at most a stated amount to the worst
 error of the estimate it reports as valid, and the estimate recovers after the fault clears.
 
@@ -19,10 +19,19 @@ from tyrefric import robustness as rb
 from tyrefric.sim.config import load_sim_config
 
 DRIVE = "steady_high_mu"
+# The left tie-rod faults corrupt only the left front wheel. On steady_high_mu that (inner) wheel's
+# estimate is never valid since the default's max_valid_std = 0.08 (its adhesion fraction is above
+# the observable range: trail_above_adhesion_limit), so the fault could neither add a valid error
+# nor newly raise estimate_invalid and the test would be vacuous. On steady_low_mu the left front
+# is valid for about half of the fault window (fault-free, ideal car), so the bounds bite there.
+DRIVE_FOR = {"tie_rod_offset_step": "steady_low_mu", "tie_rod_drift": "steady_low_mu",
+             "tie_rod_frozen": "steady_low_mu"}
 FLAG_WITHIN_S = {"tie_rod_frozen": 0.6, "tie_rod_drift": 0.5}  # others: 0.3
 # tie_rod_frozen: 0.25-0.28 since issue 18's truth chain (the frozen value stays valid for the
 # 0.5 s stuck time while the true moment, now with the wheel-load term, keeps changing); was <= 0.1.
-MAX_EXCESS_ERROR = {"tie_rod_drift": 0.35, "tie_rod_frozen": 0.35}  # others: 0.1
+# On steady_high_mu the frozen/drifting left channel added up to 0.35; on steady_low_mu (where
+# they now run) the measured excess is 0.00-0.03, so they take the common 0.1 bound.
+MAX_EXCESS_ERROR: dict = {}  # all: 0.1
 
 
 @pytest.fixture(scope="module")
@@ -34,10 +43,24 @@ def setup():
     return config, est, rb.run_drive(DRIVE, config, est)
 
 
-@pytest.mark.parametrize("fault", sorted(rb.FAULTS))
-def test_fault_is_flagged_bounded_and_recovers(setup, fault):
+@pytest.fixture(scope="module")
+def fault_free_runs(setup):
     config, est, base = setup
-    result = rb.compare(DRIVE, rb.FAULTS[fault], base, rb.run_drive(DRIVE, config, est, rb.FAULTS[fault]))
+    runs = {DRIVE: base}
+
+    def get(drive):
+        if drive not in runs:
+            runs[drive] = rb.run_drive(drive, config, est)
+        return runs[drive]
+    return get
+
+
+@pytest.mark.parametrize("fault", sorted(rb.FAULTS))
+def test_fault_is_flagged_bounded_and_recovers(setup, fault_free_runs, fault):
+    config, est, _ = setup
+    drive = DRIVE_FOR.get(fault, DRIVE)
+    base = fault_free_runs(drive)
+    result = rb.compare(drive, rb.FAULTS[fault], base, rb.run_drive(drive, config, est, rb.FAULTS[fault]))
     within = FLAG_WITHIN_S.get(fault, 0.3)
     assert math.isfinite(result.time_to_flag_s) and result.time_to_flag_s <= within, result
     assert result.excess_error <= MAX_EXCESS_ERROR.get(fault, 0.1), result

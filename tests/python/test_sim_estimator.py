@@ -38,13 +38,23 @@ def closed_loop(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def brush_truth():
-    """The estimator's own tyre model as the truth: what is left is the method's other errors."""
+def brush_truth(tmp_path_factory):
+    """The estimator's own tyre model as the truth: what is left is the method's other errors.
+    Each drive runs through the default estimator and through the thesis route (Fy per wheel by
+    load, thesis 6.6, no model error in sigma; as thesis_route() in tests/cpp/estimator)."""
+    from tyrefric import config as tc
+
     config = load_sim_config().ideal_car()
+    document = tc.read_document(config.vehicle_config_path)
+    document["estimator"]["lateral_force_split"] = "load"
+    document["estimator"]["model_error"] = {"lateral_force_relative": 0.0, "trail_relative": 0.0}
+    thesis = tmp_path_factory.mktemp("thesis") / "thesis_route.toml"
+    thesis.write_text(tc.to_toml(document))
     out = {}
     for name in ("steady_high_mu", "steady_low_mu"):
         sim = simulate(name, config, duration_s=4.0, tyre_model="brush")
         out[name] = (sim, run_estimator(sim.sensors, config.vehicle_config_path))
+        out[(name, "thesis")] = (sim, run_estimator(sim.sensors, thesis))
     return out
 
 
@@ -54,12 +64,15 @@ def _errors(sim, results):
 
 def test_brush_truth_low_mu_is_recovered_closely(brush_truth):
     """Same tyre model on both sides: on low mu (u 0.7-0.9, well conditioned) the residual error
-    is noise, quantisation and the load-proportional split of the axle force (METHOD.md 8),
-    measured at |bias| <= 0.03; the bound leaves a factor of two."""
+    is noise, quantisation, the slip-angle split of the axle force (docs/method.md 2) and the
+    geometry the estimator simplifies (issue 18). Measured (default estimator, truth 0.40): bias
+    fl +0.009, fr +0.061, p95 0.029 / 0.088 (the load split of the thesis gave +0.024 / +0.049).
+    The bounds are those plus about 0.02: 0.08 is a fifth of the truth, so a sign, side or unit
+    error, which moves the estimate by more than the truth, fails."""
     for wheel, e in _errors(*brush_truth["steady_low_mu"]).items():
         assert e.coverage > 0.8
-        assert abs(e.bias) < 0.06, f"{wheel}: bias {e.bias:+.3f}"
-        assert e.p95_abs_error < 0.1
+        assert abs(e.bias) < 0.08, f"{wheel}: bias {e.bias:+.3f}"
+        assert e.p95_abs_error < 0.11
 
 
 def test_brush_truth_high_mu_axle_mean_is_recovered(brush_truth):
@@ -69,13 +82,27 @@ def test_brush_truth_high_mu_axle_mean_is_recovered(brush_truth):
     the simulator's own corner (Fy along the steered wheel, the wheel's real contact point), which
     the estimator's geometry simplifies: measured +0.60 / -0.32 (was +0.12 / -0.24 when the truth
     used the estimator's geometry); the mean, +0.14, which the split cannot bias to first order,
-    is bounded at 0.25."""
-    sim, results = brush_truth["steady_high_mu"]
+    is bounded at 0.25. This is the thesis route (load split, no model error): measured on it
+    since the slip-angle split, fl +0.56 on 32 % coverage, fr -0.32, mean +0.12."""
+    sim, results = brush_truth[("steady_high_mu", "thesis")]
     errors = _errors(sim, results)
     for wheel, e in errors.items():
         assert abs(e.bias) < 0.7, f"{wheel}: bias {e.bias:+.3f}"
     assert errors["fl"].bias > 0 > errors["fr"].bias  # clockwise: fl is the outer wheel
     assert abs(0.5 * (errors["fl"].bias + errors["fr"].bias)) < 0.25
+
+
+def test_brush_truth_high_mu_default_declines_the_outer_wheel(brush_truth):
+    """The default estimator on the same drive: the slip-angle split and the model error in sigma
+    (each alone already; measured) keep the outer wheel fl, whose adhesion fraction sits near the
+    top of the observable range, from being reported valid (its thesis-route estimate above is
+    +0.56 too high, max_valid_std = 0.08); the inner wheel stays valid and reads low (measured -0.36, truth 1.00), the
+    safe side for a lower friction bound. A broken validity check (fl valid) or a sign error (fr
+    above the truth) fails."""
+    errors = _errors(*brush_truth["steady_high_mu"])
+    assert errors["fl"].coverage == 0.0
+    assert errors["fr"].coverage > 0.9
+    assert -0.46 < errors["fr"].bias < 0.0, f"fr: bias {errors['fr'].bias:+.3f}"
 
 
 # Bias bounds with the MF truth, per wheel. Measured on this branch over the reduced drives
@@ -92,11 +119,16 @@ def test_brush_truth_high_mu_axle_mean_is_recovered(brush_truth):
 # where the inversion is ill-conditioned (METHOD.md 6). The bounds are these values plus 0.1: a
 # regression guard that still catches a sign, unit or side error (each moves an estimate by more
 # than the truth), not a claim of accuracy.
+# The stricter default (slip-angle split, model error in sigma, max_valid_std 0.08 instead of 0.3,
+# process noise 0.1) re-measured: high mu fl never valid (footprint) / 6 % valid at +0.38
+# (effective trail), fr -0.18 / -0.16; low mu fl +0.15 / +0.15, fr +0.12 / +0.08. The bounds are
+# these plus 0.1 as before. The high-mu outer wheel fl sits at the top of the observable range and
+# is (nearly) never reported valid: asserted as such (coverage < 0.1) instead of a bias bound.
 BIAS_BOUNDS = {
-    ("steady_high_mu", "brush_footprint"): {"fl": 0.47, "fr": 0.65},
-    ("steady_high_mu", "brush_effective_trail"): {"fl": 0.23, "fr": 0.82},
-    ("steady_low_mu", "brush_footprint"): {"fl": 0.54, "fr": 0.33},
-    ("steady_low_mu", "brush_effective_trail"): {"fl": 0.57, "fr": 0.26},
+    ("steady_high_mu", "brush_footprint"): {"fl": None, "fr": 0.29},
+    ("steady_high_mu", "brush_effective_trail"): {"fl": 0.48, "fr": 0.26},
+    ("steady_low_mu", "brush_footprint"): {"fl": 0.26, "fr": 0.22},
+    ("steady_low_mu", "brush_effective_trail"): {"fl": 0.26, "fr": 0.18},
 }
 
 
@@ -104,26 +136,36 @@ BIAS_BOUNDS = {
 def test_fused_potential_follows_mf_truth_within_the_brush_bias(closed_loop, name, label):
     sim, results = closed_loop[name]
     for wheel, e in _errors(sim, results[label]).items():
-        assert e.coverage > 0.5, f"{name} {wheel}: fused estimate valid only {e.coverage:.0%} of the drive"
         bound = BIAS_BOUNDS[(name, label)][wheel]
+        if (name, wheel) == ("steady_high_mu", "fl"):
+            assert e.coverage < 0.1, f"{name} {wheel}: the outer wheel valid {e.coverage:.0%} of the drive"
+        else:
+            assert e.coverage > 0.5, f"{name} {wheel}: fused estimate valid only {e.coverage:.0%} of the drive"
+        if bound is None:
+            continue
         assert abs(e.bias) < bound, f"{name} {label} {wheel}: bias {e.bias:+.3f} (truth {e.mu_true_mean:.2f})"
-        # the brush inversion overestimates on this tyre; it never reads below the truth by much
-        assert e.bias > -0.2
+        # issue 8: the brush inversion overestimates on this tyre at low mu; at high mu the valid
+        # inner wheel now reads low (the stricter validity keeps only its well-conditioned samples)
+        if name == "steady_low_mu":
+            assert e.bias > 0.0, f"{name} {label} {wheel}: bias {e.bias:+.3f}"
+        elif wheel == "fr":
+            assert e.bias < 0.0, f"{name} {label} {wheel}: bias {e.bias:+.3f}"
 
 
 def test_mu_split_separates_left_and_right(closed_loop):
-    """Left on asphalt (truth about 1.0) is near full adhesion and mostly unobservable (thesis: its
-    adhesion region near 100 %), so each wheel is judged on its own valid samples."""
+    """Left on asphalt (truth about 1.0) is near full adhesion and unobservable (thesis: its
+    adhesion region near 100 %): since max_valid_std = 0.08 the estimator never reports it valid
+    (measured 0 %), where it reported 3-10 % before. The right wheel on the low-mu lane (truth
+    0.38) is valid most of the drive (measured 90 %) at a level well below the asphalt's (measured
+    median 0.55, the brush overestimate of issue 8)."""
     sim, all_results = closed_loop["mu_split"]
     results = all_results["brush_footprint"]
-    level = {}
-    for w in ("fl", "fr"):
-        valid = evaluation.valid_mask(results, w)
-        assert valid.mean() > 0.03, f"{w}: valid only {valid.mean():.0%}"
-        level[w] = float(np.median(results[f"mu_potential_{w}"].to_numpy()[valid]))
-    # truth: about 1.0 left, 0.4 right; require at least half of that separation
-    assert level["fl"] - level["fr"] > 0.3
-    assert level["fr"] < 0.7
+    valid = {w: evaluation.valid_mask(results, w) for w in ("fl", "fr")}
+    assert valid["fl"].mean() < 0.03, f"fl: the asphalt wheel valid {valid['fl'].mean():.0%}"
+    assert valid["fr"].mean() > 0.5, f"fr: valid only {valid['fr'].mean():.0%}"
+    level = float(np.median(results["mu_potential_fr"].to_numpy()[valid["fr"]]))
+    # truth: about 1.0 left, 0.4 right; require the right below the mid-point
+    assert level < 0.7
 
 
 def test_ramp_follows_both_transitions_in_the_right_order(closed_loop):
@@ -136,7 +178,9 @@ def test_ramp_follows_both_transitions_in_the_right_order(closed_loop):
     for w in ("fl", "fr"):
         est = results[f"mu_potential_{w}"].to_numpy()
         before = est[(t > crossing[w] - 1.0) & (t < crossing[w])]
-        assert np.median(before) > 0.75, f"{w}: estimate {np.median(before):.2f} before the low-mu lane"
+        # above the 0.7 whose crossing is timed below (measured fl 0.74, fr 2.2 (invalid, the
+        # inner wheel on high mu); 0.75 before the stricter default)
+        assert np.median(before) > 0.7, f"{w}: estimate {np.median(before):.2f} before the low-mu lane"
         below = np.flatnonzero((t > crossing[w]) & (est < 0.7))
         assert below.size, f"{w}: the estimate never falls below 0.7 after entering the low-mu lane"
         drop[w] = t[below[0]]
@@ -168,13 +212,23 @@ def test_ramp_follows_both_transitions_in_the_right_order(closed_loop):
 # fr +0.08; ramp fl -0.09, fr -0.08. The low-mu inner wheel fl left the "consistent" group, and the
 # calibrated table no longer beats the a_eff brush on the remaining ones (low mu fr +0.05 against
 # +0.07 / +0.05, mu_split fr +0.08 against +0.11 / +0.08): the geometry the estimator simplifies
-# now dominates the tyre-model error there, so only |bias| <= 0.10 is asserted for them.
+# now dominates the tyre-model error there, so only |bias| <= 0.10 was asserted for them.
+# The stricter default (slip-angle split, model error in sigma, max_valid_std 0.08) re-measured:
+# high mu fl never valid, fr -0.36; low mu fl -0.01, fr +0.06; mu_split fl never valid (asphalt,
+# unobservable), fr +0.11; ramp fl -0.29, fr +0.06 (valid only on the low-mu lane, after 7.7 s of
+# 9.5 s). With the slip-angle split the table beats both brush configurations again on the
+# consistent wheels (low mu fr +0.06 against +0.12 / +0.08, mu_split fr +0.11 against +0.18 /
+# +0.13), which is asserted; their bound is 0.15 (mu_split fr measured +0.11). Other bounds:
+# the measured bias + 0.1. None: the wheel is (correctly) never valid, asserted by coverage.
 CALIBRATED_BOUNDS = {
-    ("steady_high_mu", "fl"): 0.28, ("steady_high_mu", "fr"): 0.43,
-    ("steady_low_mu", "fl"): 0.36, ("steady_low_mu", "fr"): 0.10,
-    ("mu_split", "fl"): 1.0, ("mu_split", "fr"): 0.10,
-    ("ramp_high_to_low", "fl"): 1.15, ("ramp_high_to_low", "fr"): 0.25,
+    ("steady_high_mu", "fl"): None, ("steady_high_mu", "fr"): 0.47,
+    ("steady_low_mu", "fl"): 0.11, ("steady_low_mu", "fr"): 0.15,
+    ("mu_split", "fl"): None, ("mu_split", "fr"): 0.15,
+    ("ramp_high_to_low", "fl"): 0.39, ("ramp_high_to_low", "fr"): 0.16,
 }
+# minimum coverage (default 0.5); None: never valid (coverage < 0.03)
+CALIBRATED_COVERAGE = {("steady_high_mu", "fl"): None, ("mu_split", "fl"): None,
+                       ("ramp_high_to_low", "fr"): 0.15}
 CONSISTENT_INPUTS = {("steady_low_mu", "fr"), ("mu_split", "fr")}
 
 
@@ -215,7 +269,13 @@ def test_calibrated_fused_potential_within_the_stated_tolerance_per_drive(closed
     errors = _errors(sim, results["calibrated_table"])
     for wheel, e in errors.items():
         bound = CALIBRATED_BOUNDS[(name, wheel)]
-        assert e.coverage > (0.03 if (name, wheel) == ("steady_high_mu", "fr") else 0.5), f"{name} {wheel}"
+        coverage = CALIBRATED_COVERAGE.get((name, wheel), 0.5)
+        if coverage is None:
+            assert e.coverage < 0.03, f"{name} {wheel}: valid {e.coverage:.0%}"
+            continue
+        assert e.coverage > coverage, f"{name} {wheel}: valid {e.coverage:.0%}"
         assert abs(e.bias) < bound, f"{name} {wheel}: bias {e.bias:+.3f} (truth {e.mu_true_mean:.2f})"
         if (name, wheel) in CONSISTENT_INPUTS:
-            assert abs(e.bias) <= 0.10, f"{name} {wheel}: calibrated {e.bias:+.3f}"
+            for label in ("brush_footprint", "brush_effective_trail"):
+                brush = _errors(sim, results[label])[wheel]
+                assert abs(e.bias) < abs(brush.bias), f"{name} {wheel}: calibrated {e.bias:+.3f}, {label} {brush.bias:+.3f}"

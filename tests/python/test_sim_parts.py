@@ -70,7 +70,7 @@ def test_coasting_deceleration_matches_rolling_resistance_and_drag(config):
 
 def test_steady_circle_kinematics_and_load_transfer(config):
     """On a steady circle: r = V/R, ay = V r; the wheel loads sum to m g and the front axle's
-    left/right difference is 2 k_F m ay h / t_w (METHOD.md 2)."""
+    left/right difference is 2 k_F m ay h / t_w (docs/method.md 2)."""
     params = SimulatedCar.from_config(config.vehicle)
     tyre = make_truth_tyre(config, config.vehicle)
     rec = simulate_vehicle(params, config.resistance, config.driver, tyre, SurfaceMap.uniform(1.0),

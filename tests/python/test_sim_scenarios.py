@@ -1,4 +1,4 @@
-"""The four thesis drives, headless at reduced duration, against the magnitudes of METHOD.md 9."""
+"""The four thesis drives, headless at reduced duration, against the magnitudes of docs/method.md 9."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ def test_sensor_frame_has_the_method_columns_on_a_uniform_grid(drives):
 
 
 def test_steady_high_mu_magnitudes(drives):
-    """METHOD.md 9, high-mu run: Fz 3-6 kN, Fy 1-4 kN, M_tot up to ~150 N m, mu_used ~0.6 at the
+    """docs/method.md 9, high-mu run: Fz 3-6 kN, Fy 1-4 kN, M_tot up to ~150 N m, mu_used ~0.6 at the
     start, mu_pot ~1.0. Bounds allow the model's wider load transfer (k_F = 0.6, h = 0.58 m from the
     config give 2.5 / 6.6 kN at 0.6 g) and +-20 % on the torque."""
     truth = _window(drives["steady_high_mu"].truth, 0.0, 1.0)
@@ -37,7 +37,7 @@ def test_steady_high_mu_magnitudes(drives):
         assert truth[f"fz_{w}"].between(2000.0, 7000.0).all()
         assert truth[f"fy_{w}"].abs().between(1000.0, 4000.0).all()
         assert truth[f"mu_{w}"].between(0.85, 1.1).all()
-    # The thesis' M_tot = M_caster + M_pneu (METHOD.md 3) leaves out the wheel load's moment.
+    # The thesis' M_tot = M_caster + M_pneu (docs/method.md 3) leaves out the wheel load's moment.
     m_tot = max((truth[f"total_moment_{w}"] - truth[f"vertical_moment_{w}"]).abs().max() for w in ("fl", "fr"))
     assert 120.0 <= m_tot <= 180.0
     used = 0.5 * (truth["mu_used_fl"] + truth["mu_used_fr"])

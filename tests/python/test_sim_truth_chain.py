@@ -3,7 +3,6 @@ sensor chains, the true car's deviations from the configured one, and the mirror
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import pathlib
 
@@ -199,4 +198,5 @@ def test_sedan_calibration_on_the_unmodified_file_loads(tmp_path, capsys):
     assert main(["calibrate", "characteristic", str(SEDAN), "--config", str(tyrefric.default_config_path()),
                  "--loads", "3000,4000,5000", "-o", str(bad)]) != 0
     assert not bad.exists() and not list(tmp_path.glob(".bad.toml*"))
-    assert "would not load" in capsys.readouterr().err
+    # The estimator's loader's own words, through the shared validate-before-write of calibration/_io.py.
+    assert "do not cover the required range" in capsys.readouterr().err

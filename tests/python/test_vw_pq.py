@@ -23,10 +23,9 @@ import pandas as pd
 import pytest
 
 import tyrefric
+from test_replay import DT_NS, KMH, SETTLED, T0_NS, crc8_sae_j1850, sensor_frame
 from tyrefric import can as tcan
 from tyrefric.can import DBC_DIR
-
-from test_replay import DT_NS, KMH, SETTLED, T0_NS, crc8_sae_j1850, sensor_frame
 
 DATA = pathlib.Path(__file__).resolve().parents[1] / "data" / "dbc"
 CONFIG = pathlib.Path(tyrefric.__file__).resolve().parent / "data" / "vw_pq.toml"

@@ -204,7 +204,7 @@ bool TieRodChannel::on_frame(const Frame& f) noexcept {
     if (!sync_recent) flags |= tie_rod_flag::no_sync;
     s.volts[k] = a.volts;
     s.flags[k] = flags;
-    // METHOD.md 7.1: force = (U - U0) * sensitivity; invalid samples carry 0, never a stale number.
+    // docs/method.md 7.1: force = (U - U0) * sensitivity; invalid samples carry 0, never a stale number.
     s.force_n[k] = flags ? 0.0 : (a.volts - config_.zero_offset_v[k]) * config_.sensitivity_n_per_v[k];
   }
   latest_ = s;

@@ -144,7 +144,7 @@ FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
     if (!finite(v)) vflags |= bit(Flag::input_out_of_range);
   }
 
-  // Vehicle quantities (METHOD.md 2).
+  // Vehicle quantities (docs/method.md 2).
   const vehicle::SteeringAngle steer = steering_.wheel_angle(s.steering_wheel_angle);
   if (steer.out_of_range) vflags |= bit(Flag::input_out_of_range);
   const double delta = steer.wheel_angle;
@@ -287,7 +287,7 @@ FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
 FrictionEstimator::WheelStage FrictionEstimator::invert_wheel(Wheel& w, double tie_rod_force, double arm_angle,
                                                               double fz, double fy, std::uint32_t flags) noexcept {
   const geometry::CornerMoments m =
-      w.kinematics.from_tie_rod_force(or_zero(tie_rod_force), fy, fz, delta_, arm_angle);  // METHOD.md 3
+      w.kinematics.from_tie_rod_force(or_zero(tie_rod_force), fy, fz, delta_, arm_angle);  // docs/method.md 3
   if (!m.valid) flags |= bit(Flag::input_out_of_range);
 
   // Half contact length: the learned t0 where a load bin is trained, else the configured source.
@@ -296,7 +296,7 @@ FrictionEstimator::WheelStage FrictionEstimator::invert_wheel(Wheel& w, double t
   if (configured.extrapolated) flags |= bit(Flag::half_length_extrapolated);
   const double learned_t0 = w.learner.enabled() ? w.learner.zero_slip_trail(fz) : 0.0;
   if (learned_t0 > 0.0) {
-    a = 3.0 * learned_t0;  // METHOD.md 4: a_eff = 3 t0
+    a = 3.0 * learned_t0;  // docs/method.md 4: a_eff = 3 t0
     flags |= bit(Flag::half_length_learned);
   }
 
@@ -306,7 +306,7 @@ FrictionEstimator::WheelStage FrictionEstimator::invert_wheel(Wheel& w, double t
   // image (TYRESIDE), T_right(u; sign) = T_left(u; -sign), so the right wheel reads it mirrored.
   // The brush is symmetric, so this changes nothing there.
   const double mirror = w.kinematics.axis().side() == geometry::Side::right ? -1.0 : 1.0;
-  stage.inversion = inversion_.invert(mirror * fy, mirror * m.tyre, fz, a);  // METHOD.md 6
+  stage.inversion = inversion_.invert(mirror * fy, mirror * m.tyre, fz, a);  // docs/method.md 6
   stage.half_length = a;
   stage.learned_t0 = learned_t0;
   stage.flags = flags | stage.inversion.flags;
@@ -376,7 +376,7 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   out.mu_potential = w.fusion.mean();
   out.mu_potential_std = w.fusion.std();
   out.time_since_update = w.fusion.time_since_update();
-  out.mu_available = out.mu_potential - inv.mu_used;  // METHOD.md 6 step 4
+  out.mu_available = out.mu_potential - inv.mu_used;  // docs/method.md 6 step 4
   out.caster = m.caster_angle;
   out.kingpin = m.kingpin_angle;
   out.tie_rod_lever_arm = m.lever_arm;

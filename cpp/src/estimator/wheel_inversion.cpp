@@ -42,7 +42,7 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
   out.observable = regime_ok && (out.flags & kBlockingFlags) == 0;
   if (out.observable) {
     // With lambda solved exactly both routes agree; the Fy route is the better conditioned one
-    // and the only valid one in full sliding (METHOD.md 6).
+    // and the only valid one in full sliding (docs/method.md 6).
     out.mu_potential = b.mu_potential_fy;
     out.mu_potential_std = b.mu_potential_std;
     // The same Jacobian with only the model errors: the part of sigma that is the same on the next

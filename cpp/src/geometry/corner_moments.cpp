@@ -38,7 +38,7 @@ CornerMoments CornerKinematics::external_moments(double fy, double fz, double st
   }
   m.valid = m.valid && std::fabs(m.lever_arm) >= kMinLeverArm && pose.axis.z() >= kMinAxisVertical;
   const Eigen::Vector3d c = axis().contact_point(pose, steer);
-  m.caster = moment_about_axis(pose, c, Eigen::Vector3d(0.0, fy, 0.0));  // METHOD.md 3, caster part
+  m.caster = moment_about_axis(pose, c, Eigen::Vector3d(0.0, fy, 0.0));  // docs/method.md 3, caster part
   if (vertical_.mode != VerticalLoadMoment::none) {
     m.vertical = moment_about_axis(pose, c, Eigen::Vector3d(0.0, 0.0, fz)) - reset_vertical_moment_;
   }
@@ -50,7 +50,7 @@ CornerMoments CornerKinematics::from_tie_rod_force(double tie_rod_force, double 
   CornerMoments m = external_moments(fy, fz, steer, arm_angle);
   if (!m.valid) return m;
   m.total = tie_rod_force * m.lever_arm;
-  m.pneumatic = m.total - m.caster - m.vertical;  // METHOD.md 3
+  m.pneumatic = m.total - m.caster - m.vertical;  // docs/method.md 3
   m.tyre = m.pneumatic / m.axis_vertical;                      // M_pneu = Mz e_z
   return m;
 }

@@ -57,7 +57,7 @@ SteeringAxisPose SteeringAxisGeometry::pose(double arm_angle) const noexcept {
   out.axis = (points_.upper_strut_mount - out.lower_ball_joint).normalized();
   out.upright_rotation = Eigen::Quaterniond::FromTwoVectors(design_axis_, out.axis);
   const Eigen::Vector3d& e = out.axis;
-  out.caster = std::atan2(-e.x(), e.z());  // METHOD.md 3
+  out.caster = std::atan2(-e.x(), e.z());  // docs/method.md 3
   out.kingpin = side_ == Side::left ? std::atan2(-e.y(), e.z()) : std::atan2(e.y(), e.z());
   return out;
 }

@@ -6,7 +6,7 @@
 namespace tyrefric::tyre {
 namespace {
 
-constexpr double kMaxTrailOverLength = 1.0 / 3.0;  // t/a at lambda = 1 (METHOD.md 5)
+constexpr double kMaxTrailOverLength = 1.0 / 3.0;  // t/a at lambda = 1 (docs/method.md 5)
 
 bool finite(double v) noexcept { return std::isfinite(v); }
 
@@ -82,7 +82,7 @@ BrushForwardResult forward_unchecked(double mu, double fz, double half_length, d
   }
   const double a = half_length;
   const double sign = (slip_angle > 0.0) ? 1.0 : (slip_angle < 0.0 ? -1.0 : 0.0);
-  const double theta = cornering_stiffness / (3.0 * mu * fz);  // METHOD.md 5
+  const double theta = cornering_stiffness / (3.0 * mu * fz);  // docs/method.md 5
   constexpr double kHalfPi = 1.5707963267948966;
   const double abs_alpha = std::fabs(slip_angle);
   const double slip = (abs_alpha >= kHalfPi) ? INFINITY : theta * std::tan(abs_alpha);
@@ -135,7 +135,7 @@ BrushInversionResult invert_unchecked(double fy, double mz, double fz, double ha
     return out;  // invalid_input, all zeros
   }
   const double a = half_length;
-  out.mu_used = std::hypot(fx, fy) / fz;  // METHOD.md 6 step 4
+  out.mu_used = std::hypot(fx, fy) / fz;  // docs/method.md 6 step 4
   if (std::fabs(fy) < limits.min_lateral_force) {
     out.adhesion_fraction = 1.0;
     out.transition_point = -a;
@@ -163,7 +163,7 @@ BrushInversionResult invert_unchecked(double fy, double mz, double fz, double ha
   }
   const double sfy = sigma.fy, sfz = sigma.fz;
   if (l < limits.adhesion_min) {
-    // At the limit the whole force is the potential (METHOD.md 6); Fy route only.
+    // At the limit the whole force is the potential (docs/method.md 6); Fy route only.
     out.regime = BrushRegime::full_sliding;
     out.mu_potential_fy = out.mu_used;
     out.mu_available = 0.0;

@@ -282,7 +282,7 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
   if (kind_ == Kind::brush) return brush_invert(fy, mz, fz, half_length, fx, sigma, limits);
   InversionResult out;
   if (!finite(fy) || !finite(mz) || !finite(fz) || !finite(fx) || fz <= 0.0) return out;  // invalid_input
-  out.mu_used = std::hypot(fx, fy) / fz;  // METHOD.md 6 step 4
+  out.mu_used = std::hypot(fx, fy) / fz;  // docs/method.md 6 step 4
   if (std::fabs(fy) < limits.min_lateral_force) {
     out.adhesion_fraction = 1.0;
     out.regime = InversionRegime::full_adhesion;
@@ -291,7 +291,7 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
   const double t = -mz / fy;
   out.trail = t;
   const int side = fy < 0.0 ? -1 : 1;
-  // The brush's lambda limits in terms of utilisation, u = 1 - lambda^3 (METHOD.md 5).
+  // The brush's lambda limits in terms of utilisation, u = 1 - lambda^3 (docs/method.md 5).
   const double u_min = 1.0 - std::pow(limits.adhesion_max, 3);
   const double u_sat = 1.0 - std::pow(limits.adhesion_min, 3);
   const bool mu_axis = max_mu_points() > 1;
@@ -369,7 +369,7 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
   if (place == Place::below) u = 1.0;  // beyond the branch's end: the tyre is at its limit
   const double sfy = sigma.fy, sfz = sigma.fz;
   if (u > u_sat || !(d_du < 0.0)) {
-    // At the limit the whole force is the potential (METHOD.md 6); Fy route only.
+    // At the limit the whole force is the potential (docs/method.md 6); Fy route only.
     out.regime = InversionRegime::full_sliding;
     out.adhesion_fraction = 0.0;
     out.mu_potential_fy = out.mu_used;

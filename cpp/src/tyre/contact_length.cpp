@@ -45,7 +45,7 @@ HalfLength ContactLength::half_length(double fz) const noexcept {
   } else {
     out = {curve_.power_law_k, true};
   }
-  if (source_ == HalfLengthSource::effective_trail) out.value *= 3.0;  // a_eff = 3 t0 (METHOD.md 4)
+  if (source_ == HalfLengthSource::effective_trail) out.value *= 3.0;  // a_eff = 3 t0 (docs/method.md 4)
   return out;
 }
 

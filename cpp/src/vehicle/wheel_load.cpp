@@ -50,7 +50,7 @@ double WheelLoadTable::arm_angle(double fz) const noexcept {
 
 FrontWheelLoads load_transfer_wheel_loads(const VehicleParameters& p, double ay) noexcept {
   const double static_wheel = 0.5 * p.mass * kStandardGravity * p.cg_to_rear_axle / p.wheelbase();
-  const double transfer = p.mass * ay * p.cg_height / p.track_width * p.front_roll_stiffness_share;  // METHOD.md 2
+  const double transfer = p.mass * ay * p.cg_height / p.track_width * p.front_roll_stiffness_share;  // docs/method.md 2
   return {static_wheel - transfer, static_wheel + transfer};
 }
 

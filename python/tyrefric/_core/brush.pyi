@@ -1,5 +1,5 @@
 """
-Brush tyre model and its inversion (METHOD.md 5-6)
+Brush tyre model and its inversion (docs/method.md 5-6)
 """
 from __future__ import annotations
 import numpy

@@ -24,11 +24,14 @@ class DecodeStatus:
       longer_than_defined
     
       unknown_multiplexer
+    
+      signal_beyond_frame
     """
     __members__: typing.ClassVar[dict[str, DecodeStatus]]
     longer_than_defined: typing.ClassVar[DecodeStatus]
     not_data_frame: typing.ClassVar[DecodeStatus]
     ok: typing.ClassVar[DecodeStatus]
+    signal_beyond_frame: typing.ClassVar[DecodeStatus]
     too_short: typing.ClassVar[DecodeStatus]
     unknown_id: typing.ClassVar[DecodeStatus]
     unknown_multiplexer: typing.ClassVar[DecodeStatus]
@@ -68,12 +71,15 @@ class DecodeStatus:
         ...
 class Database:
     @staticmethod
-    def load(path: str) -> Database:
+    def load(path: str, strict: bool = True) -> Database:
         ...
     @staticmethod
-    def parse(text: str, source_name: str = '<dbc>') -> Database:
+    def parse(text: typing.Any, source_name: str = '<dbc>', strict: bool = True) -> Database:
         ...
     def messages(self) -> list:
+        ...
+    @property
+    def report(self) -> list:
         ...
     @property
     def source(self) -> str:
@@ -92,6 +98,8 @@ def compute_checksum(kind: str, payload: bytes, skip_byte: typing.SupportsInt | 
     """
     The supervisor's checksum of payload without byte skip_byte (the checksum's own byte).
     """
+def expected_checksum(kind: str, payload: bytes, checksum_byte: typing.SupportsInt | typing.SupportsIndex, counter: typing.SupportsInt | typing.SupportsIndex = 0, data_id: typing.SupportsInt | typing.SupportsIndex = 0, data_id_mode: str = 'both', data_id_list: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> int:
+    ...
 def read_candump_decoded(path: str, decoder: Decoder, strict: bool = False) -> dict:
     ...
 def read_candump_frames(path: str, strict: bool = False) -> dict:

@@ -1,5 +1,5 @@
 """
-Configuration and the friction estimator (METHOD.md 2-6)
+Configuration and the friction estimator (docs/method.md 2-6)
 """
 from __future__ import annotations
 import typing

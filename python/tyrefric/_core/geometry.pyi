@@ -1,5 +1,5 @@
 """
-Steering axis, tie rod and moments about the axis (METHOD.md 3)
+Steering axis, tie rod and moments about the axis (docs/method.md 3)
 """
 from __future__ import annotations
 import numpy

@@ -32,6 +32,26 @@ class PipelineConfig(tyrefric._core.estimator.EstimatorConfig):
         """
         True if the file has a [can] section (needed by tyrefric.replay).
         """
+class FrameStream:
+    """
+    The pipeline fed frame by frame (streaming replay).
+    """
+    def __init__(self, config: PipelineConfig) -> None:
+        ...
+    def finish(self) -> list:
+        """
+        Run the ticks up to the last time stamp; returns their rows.
+        """
+    def push(self, t_ns: typing.SupportsInt | typing.SupportsIndex, bus: typing.SupportsInt | typing.SupportsIndex, id: typing.SupportsInt | typing.SupportsIndex, extended: bool, kind: typing.SupportsInt | typing.SupportsIndex, fd: bool, data: bytes) -> list:
+        """
+        Feed one frame (bus = configured bus index, -1 = none); returns the estimate rows it completed.
+        """
+    def stats(self) -> dict:
+        ...
+def can_buses(config: PipelineConfig) -> list:
+    """
+    [(bus name, interface)] of [can.buses], in bus-index order.
+    """
 def load_config(path: str, dbc_directory: str = '') -> PipelineConfig:
     """
     Read and validate a configuration file, [can] included (DBC names resolve in dbc_directory).

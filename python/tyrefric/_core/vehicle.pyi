@@ -1,5 +1,5 @@
 """
-Vehicle quantities: steering, velocity, bicycle model, loads (METHOD.md 2)
+Vehicle quantities: steering, velocity, bicycle model, loads (docs/method.md 2)
 """
 from __future__ import annotations
 import numpy

@@ -1,4 +1,4 @@
-"""Bench calibration workflows (METHOD.md 7): measured data files in, config entries out.
+"""Bench calibration workflows (docs/method.md 7): measured data files in, config entries out.
 
 Each workflow is one module with a pure function returning a :class:`CalibrationResult`
 (parameters keyed by config path, residuals, confidence, warnings), a ``plot(result, path)``

@@ -1,7 +1,7 @@
 """Tyre bench data for the trail and characteristic workflows: sweeps of Fy and Mz over
 slip angle at several loads, from a CSV/Parquet record or computed from a property file.
 
-Columns: ``fz_n`` [N], ``slip_angle_deg`` [deg, METHOD.md 0 sign: positive gives Fy > 0],
+Columns: ``fz_n`` [N], ``slip_angle_deg`` [deg, docs/method.md 0 sign: positive gives Fy > 0],
 ``fy_n`` [N], ``mz_nm`` [N m]; optional ``mu`` (friction coefficient of the sweep, e.g. a
 surface of known friction) or ``friction_scaling``. Rows with the same ``fz_n`` (and ``mu``)
 form one sweep. Errors name the file, the column and the 1-based data row.

@@ -1,4 +1,4 @@
-"""Control-arm Hall angle sensor: differential sensitivity and zero (METHOD.md 7.2, thesis eq. 4.22).
+"""Control-arm Hall angle sensor: differential sensitivity and zero (docs/method.md 7.2, thesis eq. 4.22).
 
 The Bosch Rexroth WS1 has two opposed outputs, linear over -45 deg ... +45 deg; the arm angle
 is (U1 - U2 - zero) / sensitivity. From volts at known angles (a protractor or a jig) this
@@ -167,7 +167,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
-    parser = subparsers.add_parser(NAME, help="Hall arm-angle sensor sensitivity and zero (METHOD.md 7.2)",
+    parser = subparsers.add_parser(NAME, help="Hall arm-angle sensor sensitivity and zero (docs/method.md 7.2)",
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common_arguments(parser)
     parser.set_defaults(func=_run)

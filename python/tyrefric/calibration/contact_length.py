@@ -1,4 +1,4 @@
-"""Half contact length a(Fz) from static footprints (METHOD.md 4 and 7.4, thesis appendix A2).
+"""Half contact length a(Fz) from static footprints (docs/method.md 4 and 7.4, thesis appendix A2).
 
 Two kinds of record:
 
@@ -192,7 +192,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
-    parser = subparsers.add_parser(NAME, help="footprint table and power-law fit a = k Fz^n (METHOD.md 4, 7.4)",
+    parser = subparsers.add_parser(NAME, help="footprint table and power-law fit a = k Fz^n (docs/method.md 4, 7.4)",
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common_arguments(parser)
     parser.add_argument("--threshold-fraction", type=float, default=0.05,

@@ -1,4 +1,4 @@
-"""Tie-rod lever-arm table over steering angle and suspension travel (METHOD.md 3, beyond the thesis).
+"""Tie-rod lever-arm table over steering angle and suspension travel (docs/method.md 3, beyond the thesis).
 
 The thesis simplified the tie-rod lever arm about the steering axis and recommended taking
 it from a kinematics tool instead. This imports such an export — a long-format CSV with

@@ -1,4 +1,4 @@
-"""Tie-rod force chain sensitivity (METHOD.md 7.1, thesis 4.4.2 eq. 4.21).
+"""Tie-rod force chain sensitivity (docs/method.md 7.1, thesis 4.4.2 eq. 4.21).
 
 The preloaded load washer, charge amplifier and ADC are calibrated as one chain against a
 reference load cell in series under sinusoidal excitation (thesis: about 5000 N, 0.5 Hz,
@@ -398,7 +398,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
-    parser = subparsers.add_parser(NAME, aliases=list(ALIASES), help="tie-rod force chain sensitivity [pC/N] (METHOD.md 7.1)",
+    parser = subparsers.add_parser(NAME, aliases=list(ALIASES), help="tie-rod force chain sensitivity [pC/N] (docs/method.md 7.1)",
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common_arguments(parser)
     parser.add_argument("--method", choices=("fft", "least_squares"), default="fft",

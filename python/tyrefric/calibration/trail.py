@@ -1,4 +1,4 @@
-"""Zero-slip pneumatic trail t0(Fz) and the effective brush half-length a_eff = 3 t0 (METHOD.md 4).
+"""Zero-slip pneumatic trail t0(Fz) and the effective brush half-length a_eff = 3 t0 (docs/method.md 4).
 
 From tyre bench sweeps (CSV/Parquet: ``fz_n, slip_angle_deg, fy_n, mz_nm``) or a Magic
 Formula property file (``.tir``, evaluated at a grid of loads). Per load, t0 is the slope of

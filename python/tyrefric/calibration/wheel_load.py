@@ -1,4 +1,4 @@
-"""Wheel-load lookup table from loading sweeps on scales (METHOD.md 7.3, thesis 4.4.3).
+"""Wheel-load lookup table from loading sweeps on scales (docs/method.md 7.3, thesis 4.4.3).
 
 Turnbuckles pull the front axle down onto scales; the arm angle is read at each load, in
 five sweeps up and five down. Joint friction makes the up and down curves differ
@@ -237,7 +237,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
-    parser = subparsers.add_parser(NAME, help="wheel-load table, hysteresis and valid range (METHOD.md 7.3)",
+    parser = subparsers.add_parser(NAME, help="wheel-load table, hysteresis and valid range (docs/method.md 7.3)",
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_common_arguments(parser)
     parser.add_argument("--load-tolerance-kg", type=float, default=5.0,

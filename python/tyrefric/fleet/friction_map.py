@@ -2,9 +2,9 @@
 
 Every valid sample (``estimate_invalid`` clear) of each front wheel that has a position
 (``latitude_deg``/``longitude_deg`` from the log's GNSS message, ``tyrefric batch``) is one
-observation (μ_potential, σ = mu_potential_std, time). Cells are a fixed metric grid
-(east/north squares of ``cell_m`` around a reference point, ``tyrefric.fleet.geo``) or, with
-the optional ``h3`` package, H3 cells of a resolution. Per cell:
+observation (μ_potential, σ = mu_potential_std, time = ``t_absolute``, the log's clock).
+Cells are a fixed metric grid (east/north squares of ``cell_m`` around a reference point,
+``tyrefric.fleet.geo``) or, with the optional ``h3`` package, H3 cells of a resolution. Per cell:
 
 * ``mu``: the weighted mean, weights ``w = 1/σ² · 2^(−age/half_life)`` (confidence, and
   freshness when a half-life is given; age from the newest observation of the map);
@@ -35,7 +35,7 @@ from tyrefric.fleet import geo
 from tyrefric.fleet.dataset import WHEELS, iter_logs, valid
 
 PathLike = Union[str, "os.PathLike[str]"]
-_COLUMNS = ["t", "latitude_deg", "longitude_deg"] + [f"{c}_{w}" for w in WHEELS
+_COLUMNS = ["t_absolute", "latitude_deg", "longitude_deg"] + [f"{c}_{w}" for w in WHEELS
                                                      for c in ("mu_potential", "mu_potential_std", "flags")]
 MIN_SIGMA = 1e-3  # floor on an observation's sigma so one over-confident sample cannot own a cell
 
@@ -119,7 +119,7 @@ def _log_observations(k: int, record: Dict, df: pd.DataFrame) -> pd.DataFrame:
             "latitude_deg": df["latitude_deg"].to_numpy()[ok], "longitude_deg": df["longitude_deg"].to_numpy()[ok],
             "mu": df[f"mu_potential_{w}"].to_numpy()[ok],
             "sigma": np.maximum(df[f"mu_potential_std_{w}"].to_numpy()[ok], MIN_SIGMA),
-            "t": df["t"].to_numpy()[ok], "log": k, "car": record["car"]}))
+            "t": df["t_absolute"].to_numpy()[ok], "log": k, "car": record["car"]}))
     return pd.concat(parts, ignore_index=True)
 
 
@@ -197,13 +197,15 @@ def aggregate(obs: pd.DataFrame, grid: Grid = MetricGrid(), half_life_s: Optiona
 
 def aggregate_results(out: PathLike, grid: Grid = MetricGrid(), half_life_s: Optional[float] = None):
     """:func:`aggregate` over a batch output directory, one log in memory at a time (a first
-    pass over the ``t`` column finds the newest observation when a half-life is given)."""
+    pass finds the newest observation when a half-life is given: a valid, positioned sample, as
+    :func:`aggregate` takes it, not merely the newest row)."""
     _check_half_life(half_life_s)
     newest = -np.inf
     if half_life_s is not None:
-        for _, df in iter_logs(out, ["t"]):
-            if len(df):
-                newest = max(newest, float(df["t"].max()))
+        for k, (record, df) in enumerate(iter_logs(out, _COLUMNS)):
+            obs = _log_observations(k, record, df)
+            if len(obs):
+                newest = max(newest, float(obs["t"].max()))
     partials = []
     for k, (record, df) in enumerate(iter_logs(out, _COLUMNS)):
         obs = _log_observations(k, record, df)

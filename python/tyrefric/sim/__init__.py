@@ -1,7 +1,7 @@
 """Simulated test drives with a known truth (issue 5): the thesis car, its sensors and buses.
 
-``simulate(name)`` runs one of ``SCENARIOS`` (the four drives of METHOD.md 9) and returns
-the truth, the sensor-level DataFrame (METHOD.md 1 columns) and the CAN frames of the four
+``simulate(name)`` runs one of ``SCENARIOS`` (the four drives of docs/method.md 9) and returns
+the truth, the sensor-level DataFrame (docs/method.md 1 columns) and the CAN frames of the four
 buses (``SimResult.write`` saves sensors.csv, truth.csv and a candump log). The chain is
 described in ``docs/simulation.md``; every number is in ``data/sim_golf_mk5.toml``.
 The steering-axis moments are the simulator's own (``sim.corner``), not the estimator's

@@ -1,6 +1,6 @@
 """The simulated buses: which DBC message carries which channel, frame timing, encoding, candump.
 
-Four buses as in the thesis car (METHOD.md 1): the vehicle ESC bus, the optical sensor's
+Four buses as in the thesis car (docs/method.md 1): the vehicle ESC bus, the optical sensor's
 bus, the BK5150 CANopen bus of the tie-rod chain and the arm-angle ADC node. Message
 layouts, ids and cycle times come from the bundled DBC files (``tyrefric/data/dbc``,
 encoded with cantools); counters and checksums are filled as each DBC's comments specify,

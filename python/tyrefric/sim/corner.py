@@ -151,7 +151,7 @@ class CornerModel:
     # ---- statics ----
     def moments(self, arm_angle, steer, fx, fy, fz, mz) -> Dict[str, np.ndarray]:
         """Moments about the steering axis [N m] of the ground forces on the wheel and the tie-rod
-        force [N] that balances them. ``fy`` in the wheel's lateral direction (METHOD.md 0 sign),
+        force [N] that balances them. ``fy`` in the wheel's lateral direction (docs/method.md 0 sign),
         ``fx`` along its heading, ``fz`` up, ``mz`` about the vertical."""
         w = self.wheel(arm_angle, steer)
         pose = w["pose"]

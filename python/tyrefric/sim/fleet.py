@@ -17,10 +17,11 @@ from tyrefric.sim.scenarios import FleetTrack, fleet_drives
 FLEET_PREROLL_S = 1.0
 
 
-def simulate_fleet(directory: Union[str, pathlib.Path], track: FleetTrack = FleetTrack(), cars: int = 3,
+def simulate_fleet(directory: Union[str, pathlib.Path], track: Optional[FleetTrack] = None, cars: int = 3,
                    runs_per_car: int = 2, duration_s: float = 4.0, seed: int = 100,
                    config: Optional[SimConfig] = None, date: str = "2026-12-01") -> List[pathlib.Path]:
     """Simulate the fleet; the candump logs' paths (truth.csv beside each log)."""
+    track = track if track is not None else FleetTrack()
     config = dataclasses.replace(config or load_sim_config(), preroll_s=FLEET_PREROLL_S)
     paths = []
     for car, run, scenario, gnss in fleet_drives(track, cars, runs_per_car, duration_s, config.preroll_s, seed):

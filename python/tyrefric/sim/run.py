@@ -14,13 +14,13 @@ from tyrefric.config import load_config
 from tyrefric.sim import buses as busmod
 from tyrefric.sim import sensors as sn
 from tyrefric.sim.config import SimConfig, load_sim_config
-from tyrefric.sim.scenarios import SCENARIOS, Scenario
 from tyrefric.sim.corner import CornerModel, corners_from_config
+from tyrefric.sim.scenarios import SCENARIOS, Scenario
 from tyrefric.sim.steering import arm_angle_from_wheel_load
 from tyrefric.sim.truth_tyre import make_truth_tyre
 from tyrefric.sim.vehicle import GRAVITY, WHEELS, SimulatedCar, WheelSteer, simulate_vehicle
 
-#: Sensor-level DataFrame columns (METHOD.md section 1), in order.
+#: Sensor-level DataFrame columns (docs/method.md section 1), in order.
 SENSOR_COLUMNS = ("t", "steering_wheel_angle", "ay", "yaw_rate", "vx_sensor", "vy_sensor",
                   "tie_rod_force_fl", "tie_rod_force_fr", "arm_angle_fl", "arm_angle_fr",
                   "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr")
@@ -30,7 +30,7 @@ SENSOR_COLUMNS = ("t", "steering_wheel_angle", "ay", "yaw_rate", "vx_sensor", "v
 class SimResult:
     scenario: Scenario
     truth: pd.DataFrame                     # truth on the output grid (see ``truth_columns``)
-    sensors: pd.DataFrame                   # METHOD.md 1 columns on the output grid
+    sensors: pd.DataFrame                   # docs/method.md 1 columns on the output grid
     buses: Dict[str, Tuple[str, List[busmod.MessageStream]]]  # bus -> (interface, frames)
     config: SimConfig = field(repr=False, default=None)  # type: ignore[assignment]
     # The vehicle's integrated motion (simulate_vehicle's arrays): independent of the sensor noise,
@@ -209,7 +209,7 @@ def truth_signals(rec: Dict[str, np.ndarray], tyre, corners: Dict[str, CornerMod
         u = rec["vx"] - rec["yaw_rate"] * yw
         v = rec["vy"] + rec["yaw_rate"] * xw
         out[f"wheel_speed_{w}"] = (u * np.cos(steer) + v * np.sin(steer)) / params.rolling_radius
-    # Optical sensor at p_s from the CG: v_p = v_CG + r z x p (METHOD.md 2, used forwards).
+    # Optical sensor at p_s from the CG: v_p = v_CG + r z x p (docs/method.md 2, used forwards).
     xs, ys = vehicle_config["sensors"]["optical_velocity"]["position_from_cg_m"]
     out["vx_sensor"] = rec["vx"] - rec["yaw_rate"] * ys
     out["vy_sensor"] = rec["vy"] + rec["yaw_rate"] * xs

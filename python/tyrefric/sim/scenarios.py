@@ -1,4 +1,4 @@
-"""The thesis' four test drives (METHOD.md 9, thesis ch. 5 and 7) as named, seeded scenarios.
+"""The thesis' four test drives (docs/method.md 9, thesis ch. 5 and 7) as named, seeded scenarios.
 
 Tracks are circles centred at the origin. The Nokian proving-ground circle (R ≈ 40 m,
 thesis 5.2) is uniform; the Vantaa circle (thesis 5.3) has three lanes — inner asphalt,
@@ -10,10 +10,9 @@ opened are not pure lateral slip and were not evaluated there either.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Dict, Optional
-
-import math
 
 from tyrefric.sim.surface import Ring, Sector, SurfaceMap
 from tyrefric.sim.vehicle import CirclePath, SteerRamp
@@ -45,7 +44,7 @@ def _vantaa_lanes(inner_boundary: float, outer_boundary: float) -> SurfaceMap:
 
 SCENARIOS: Dict[str, Scenario] = {
     # Thesis 7.2.1: dry asphalt circle R ~ 40 m, clockwise, about 55 km/h when the clutch opened
-    # (text: "about 55 km/h"; METHOD.md 9: 55-60 km/h decaying), 8 s record (Figs. 76-79).
+    # (text: "about 55 km/h"; docs/method.md 9: 55-60 km/h decaying), 8 s record (Figs. 76-79).
     "steady_high_mu": Scenario(
         name="steady_high_mu",
         description="steady-state cornering, dry asphalt circle R 40 m, clockwise, coasting from 55 km/h",
@@ -189,7 +188,6 @@ def fleet_drives(track: FleetTrack, cars: int = 3, runs_per_car: int = 2, durati
                  preroll_s: float = 4.0, seed: int = 100):
     """[(car, run, Scenario, GnssConfig)]: each run reaches the patch at a different point of its
     record, on a slightly different line, speed and direction, so every run sees part of it."""
-    import math
 
     import numpy as np
 

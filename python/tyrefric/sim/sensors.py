@@ -164,7 +164,7 @@ def adc_step(full_scale: float, bits: int) -> float:
 
 @dataclass
 class Channel:
-    """One transmitted signal: ``column`` (METHOD.md 1 name), its truth, and its chains.
+    """One transmitted signal: ``column`` (docs/method.md 1 name), its truth, and its chains.
 
     ``to_raw``/``from_raw`` convert between the physical SI value and the transmitted
     quantity (identity by default)."""

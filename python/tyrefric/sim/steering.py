@@ -1,6 +1,6 @@
 """Wheel load → control-arm angle of the simulated car (the arm-angle sensor's truth).
 
-The inverse of the configured wheel-load table (METHOD.md 7.3), which is monotonic, so it is
+The inverse of the configured wheel-load table (docs/method.md 7.3), which is monotonic, so it is
 a swap of the table's axes. The moment balance about the steering axes is the simulator's
 own (``tyrefric.sim.corner``), not the estimator's geometry.
 """

@@ -14,15 +14,15 @@ Sides. A property file names the side it was measured on (``TYRESIDE``, 'LEFT' w
 Mounted there the tyre is the file; on the other side it is its mirror image (the file's
 asymmetric coefficients negated, ``MagicFormulaTyre.mounted_on``), so that
 Fy_other(α) = −Fy(−α) and Mz_other(α) = −Mz(−α). Wheels fl, rl are left, fr, rr right.
-Slip-angle sign: the file's ISO-W slip angle is the negative of ours (METHOD.md 0: α > 0
+Slip-angle sign: the file's ISO-W slip angle is the negative of ours (docs/method.md 0: α > 0
 gives Fy > 0); the C++ evaluator converts (α_ISO = −α), Fy and Mz are the same quantities.
 """
 
 from __future__ import annotations
 
 import pathlib
-from dataclasses import dataclass
 import re
+from dataclasses import dataclass
 from typing import Dict, Mapping, Optional
 
 import numpy as np
@@ -53,7 +53,7 @@ def worn_property_text(text: str, factors: Optional[Mapping[str, float]] = None)
 
 @dataclass
 class TyreOutput:
-    fy: np.ndarray            # lateral force [N], METHOD.md 0 sign
+    fy: np.ndarray            # lateral force [N], docs/method.md 0 sign
     mz: np.ndarray            # aligning moment [N m]
     mu: np.ndarray            # true friction coefficient at this load [-]
     apparent_trail: np.ndarray  # -Mz/Fy [m] (0 where |Fy| is tiny)
@@ -73,7 +73,7 @@ class BrushTruthTyre:
         if self._fz_table.size < 2 or np.any(np.diff(self._fz_table) <= 0):
             raise ValueError("brush truth tyre: footprint fz_n must be increasing with at least two points")
         a_ref = float(np.interp(reference_load_n, self._fz_table, self._a_table))
-        # C_alpha = 2 c_p a^2 (METHOD.md 5): c_p fixed by the cornering stiffness at the reference load.
+        # C_alpha = 2 c_p a^2 (docs/method.md 5): c_p fixed by the cornering stiffness at the reference load.
         self._stiffness_per_a2 = cornering_stiffness_n_per_rad / a_ref ** 2
 
     def half_length(self, fz: np.ndarray) -> np.ndarray:

@@ -2,16 +2,16 @@
 
 Planar rigid body, ISO 8855 axes, state in the body frame at the CG: vx, vy, r, plus the
 ground-plane pose X, Y, ψ. Four wheels at (±track/2, l_F | −l_R); the front wheels steer by
-δ (both the same, no Ackermann: the estimator's default δ_w = δ, METHOD.md 3). Slip angles
+δ (both the same, no Ackermann: the estimator's default δ_w = δ, docs/method.md 3). Slip angles
 are exact, α_i = δ_i − atan2(v_y,i, v_x,i): no small-angle assumption in the truth.
 
 Loads are quasi-static (no roll or pitch degrees of freedom): static axle loads plus
 longitudinal transfer m·ax·h/L and lateral transfer k·m·ay·h/t_w per axle with the
-roll-stiffness share k (METHOD.md 2), using the accelerations of the previous step (the
+roll-stiffness share k (docs/method.md 2), using the accelerations of the previous step (the
 algebraic loop of load ↔ force is broken by one step, 2 ms, far below the ≈ 0.3 s of
 the load transfer's roll dynamics that this model leaves out).
 
-Coasting with the clutch disengaged (METHOD.md 9): rolling resistance −f_r·Fz at each
+Coasting with the clutch disengaged (docs/method.md 9): rolling resistance −f_r·Fz at each
 wheel (in the wheel plane) and aerodynamic drag ½ρ·c_dA·V² against the velocity. The
 tyres are in pure lateral slip. Before t = 0 a pre-roll at held speed (an ideal force
 along x, not recorded) lets the driver trim the car onto its circle.

@@ -345,7 +345,7 @@ TEST(TrailLearner, LearnsTheZeroSlipTrailOfATyreLongerThanItsFootprint) {
 }
 
 TEST(ClosedLoop, LeverArmTableAndVerticalLoadMomentRoutes) {
-  // The optional routes of METHOD.md 3: a lever table sampled from the geometry every 2.5 deg
+  // The optional routes of docs/method.md 3: a lever table sampled from the geometry every 2.5 deg
   // and the Fz moment at C, both in the synthesis and in the estimator.
   EstimatorConfig c = default_config();
   c.estimator.vertical_load_moment.mode = geometry::VerticalLoadMoment::absolute;

@@ -1,5 +1,5 @@
 // Steering axis, moment about the axis, tie rod and lever-arm table against hand calculations
-// on the bundled (representative) hard points of METHOD.md 3.
+// on the bundled (representative) hard points of docs/method.md 3.
 #include <gtest/gtest.h>
 
 #include <cmath>

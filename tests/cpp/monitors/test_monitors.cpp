@@ -241,8 +241,8 @@ TEST(WheelLoadPlausibility, TransferAgainstTheMeasuredAyIsChecked) {
 // ---------------------------------------------------------------- left/right consistency
 namespace {
 
-// Both front tyres of a brush-model car at one slip angle (METHOD.md 5) and the estimator's
-// view of them: the axle force split by load, per-sample mu from the inversion (METHOD.md 6).
+// Both front tyres of a brush-model car at one slip angle (docs/method.md 5) and the estimator's
+// view of them: the axle force split by load, per-sample mu from the inversion (docs/method.md 6).
 struct AxleCase {
   m::WheelFrictionSample left, right;
   double fy_front = 0.0;

@@ -87,7 +87,7 @@ TEST(EcuProgram, ReplayWritesTheCsvSummaryAndOutputFrames) {
     EXPECT_NEAR(std::stod(cells[0]), 1700000000.0 + 0.005 * static_cast<double>(k - 1), 1e-6) << k;
     for (const auto& c : cells) ASSERT_EQ(c.find("nan"), std::string::npos) << rows[k];
   }
-  // CG velocity from the optical sensor at y_s = -0.85 m (METHOD.md 2): vx = vx_s + r y_s,
+  // CG velocity from the optical sensor at y_s = -0.85 m (docs/method.md 2): vx = vx_s + r y_s,
   // vy = vy_s - r x_s with vx_s = 20 m/s, vy_s = -1 m/s, r = 10 deg/s, x_s = 0.
   const auto mid = split(rows[60], ',');
   const double r_yaw = 10.0 * hml::kPi / 180.0;

@@ -1,4 +1,4 @@
-// Brush model and inversion (METHOD.md 5-6) against the thesis' Table 2 and closed forms.
+// Brush model and inversion (docs/method.md 5-6) against the thesis' Table 2 and closed forms.
 #include "tyrefric/tyre/brush.hpp"
 
 #include <gtest/gtest.h>

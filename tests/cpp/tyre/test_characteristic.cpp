@@ -14,7 +14,7 @@ using namespace tyrefric::tyre;
 namespace {
 
 // The parabolic brush as a table: u = 1 - lambda^3, t = a lambda^3/(1 + lambda + lambda^2)
-// (METHOD.md 5), sampled at `n` lambda values in [lambda_lo, 0.999].
+// (docs/method.md 5), sampled at `n` lambda values in [lambda_lo, 0.999].
 CharacteristicCurve brush_curve(double load, double mu, double a, int n = 81, int sign = 0) {
   CharacteristicCurve c;
   c.load = load, c.mu = mu, c.fy_sign = sign;

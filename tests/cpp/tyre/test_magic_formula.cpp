@@ -121,7 +121,7 @@ TEST(MagicFormula, OddSymmetryWithoutShifts) {
       EXPECT_NEAR(p.fy, -n.fy, 1e-9 * std::fabs(p.fy));
       EXPECT_NEAR(p.mz, -n.mz, 1e-9 * std::fabs(p.mz) + 1e-12);
       EXPECT_GT(p.fy, 0.0);
-      EXPECT_LT(p.mz, 0.0);  // Mz = -t Fy with t > 0 (METHOD.md 0)
+      EXPECT_LT(p.mz, 0.0);  // Mz = -t Fy with t > 0 (docs/method.md 0)
     }
     const auto z = tyre.evaluate(0.0, fz);
     EXPECT_EQ(z.fy, 0.0);

@@ -1,4 +1,4 @@
-// Vehicle quantities of METHOD.md 2 against hand calculations written here.
+// Vehicle quantities of docs/method.md 2 against hand calculations written here.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
 #pragma once
-// The tie-rod force channel over CANopen (METHOD.md 1, 7.1): a Beckhoff BK5150 coupler
+// The tie-rod force channel over CANopen (docs/method.md 1, 7.1): a Beckhoff BK5150 coupler
 // with a KL3132 carries the two Kistler 5073A charge-amplifier outputs (±10 V) in TxPDO2
 // (COB-ID 0x280 + node) as little-endian int16 words, V = raw·10/32768, where 0x8000 and
 // 0x7FFF are the saturation codes. This is the small master side the ECU needs: NMT

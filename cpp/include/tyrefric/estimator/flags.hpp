@@ -1,5 +1,5 @@
 #pragma once
-// Named validity bits of the estimator's output (METHOD.md 6, "Regimes and validity"),
+// Named validity bits of the estimator's output (docs/method.md 6, "Regimes and validity"),
 // generated from TYREFRIC_FLAGS in estimator/schema.hpp (names, numbers, roles, meaning).
 // A wheel's mask says why its friction potential was or was not updated on this sample;
 // kBlockingFlags lists the bits that make a sample invalid; the others are informational.

@@ -1,5 +1,5 @@
 #pragma once
-// The friction estimator (METHOD.md 2-6): per sample, from the physical signals of METHOD.md 1
+// The friction estimator (docs/method.md 2-6): per sample, from the physical signals of docs/method.md 1
 // to each front tyre's friction state. step() is noexcept, allocates nothing and never returns
 // NaN or infinity: what cannot be observed is flagged (estimator/flags.hpp) and the fused
 // estimate holds with growing uncertainty.
@@ -44,7 +44,7 @@ inline constexpr double kInputDefault_required = 0.0;
 inline constexpr double kInputDefault_optional = std::numeric_limits<double>::quiet_NaN();
 }  // namespace detail
 
-// One sample of the physical signals (SI, ISO 8855; METHOD.md 1; one field per row of
+// One sample of the physical signals (SI, ISO 8855; docs/method.md 1; one field per row of
 // TYREFRIC_INPUT_SIGNALS: t [s], steering_wheel_angle [rad], ay [m/s^2], yaw_rate [rad/s],
 // vx_sensor/vy_sensor [m/s], tie_rod_force_fl/fr [N, tension > 0], arm_angle_fl/fr [rad, bump > 0],
 // optional wheel_speed_* [rad/s] and drive_torque [N m], NaN = not available) plus the hooks a

@@ -1,5 +1,5 @@
 #pragma once
-// Fusion of one wheel's per-sample friction potential over time (METHOD.md 6, beyond the
+// Fusion of one wheel's per-sample friction potential over time (docs/method.md 6, beyond the
 // thesis): a scalar Kalman filter with a random-walk state, mu_k = mu_{k-1} + w, var(w) = q^2 dt,
 // updated with each valid sample weighted by 1/sigma^2, with outlier gating. Two additions make
 // "follows a change of surface within follow_time_s" a property rather than a hope:

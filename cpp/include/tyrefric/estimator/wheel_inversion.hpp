@@ -1,5 +1,5 @@
 #pragma once
-// The one place where the estimator inverts a tyre characteristic for one wheel (METHOD.md 6):
+// The one place where the estimator inverts a tyre characteristic for one wheel (docs/method.md 6):
 // from Fy, Mz, Fz and the half contact length to lambda, the two friction-potential routes,
 // mu_used and the per-sample sigma, with the validity flags of that step. The characteristic
 // is [tyre.characteristic]: the closed-form brush (thesis, default; tyre/brush) or a calibrated

@@ -1,5 +1,5 @@
 #pragma once
-// Online learner of one tyre's zero-slip pneumatic trail t0(Fz) (METHOD.md 4, beyond the
+// Online learner of one tyre's zero-slip pneumatic trail t0(Fz) (docs/method.md 4, beyond the
 // thesis, after Hsu-Gerdes' learned t_p0). Only samples in the near-linear range are used:
 // enough lateral force to form t, small front slip angle, mu_used well below the current
 // friction estimate, and an inversion that does not already see partial sliding (the caller

@@ -1,5 +1,5 @@
 #pragma once
-// The moment balance about one front wheel's steering axis (METHOD.md 3): the tie-rod force
+// The moment balance about one front wheel's steering axis (docs/method.md 3): the tie-rod force
 // gives the total moment M_tot; the lateral force at the contact point gives M_caster; the
 // vertical-load ("jacking") term as the tie-rod chain sees it; the rest is the tyre's own aligning moment,
 // M_pneu = Mz e_z. Used both ways: measured tie-rod force -> Mz (estimator) and tyre forces

@@ -1,6 +1,6 @@
 #pragma once
 // Optional calibrated tie-rod lever arm lever(delta_w, phi) exported from a kinematics tool
-// (METHOD.md 3, "beyond the thesis"; the thesis recommends it). It replaces the computed
+// (docs/method.md 3, "beyond the thesis"; the thesis recommends it). It replaces the computed
 // lever arm of geometry/tie_rod: M_tot = F_TR * lever. The table is given for the LEFT wheel;
 // the right wheel is its mirror image: lever_right(delta, phi) = -lever_left(-delta, phi).
 #include <vector>

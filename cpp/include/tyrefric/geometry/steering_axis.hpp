@@ -1,5 +1,5 @@
 #pragma once
-// The steering axis of a McPherson front corner (METHOD.md section 3): the line through the
+// The steering axis of a McPherson front corner (docs/method.md section 3): the line through the
 // lower ball joint A2 (which moves with the control arm) and the upper strut mount B1 (fixed
 // to the body). From the measured control-arm angle it gives the axis, caster and kingpin
 // angles, and the position of any point of the upright (contact point, steering-arm ball
@@ -59,7 +59,7 @@ class SteeringAxisGeometry {
   Eigen::Vector3d upright_point(const SteeringAxisPose& pose, const Eigen::Vector3d& design_point,
                                 double wheel_steer_angle) const noexcept;
 
-  // Contact-patch centre C under bump and steer (METHOD.md 3).
+  // Contact-patch centre C under bump and steer (docs/method.md 3).
   Eigen::Vector3d contact_point(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept;
 
   const SuspensionHardPoints& hard_points() const noexcept { return points_; }
@@ -73,7 +73,7 @@ class SteeringAxisGeometry {
   Eigen::Vector3d design_axis_;
 };
 
-// Moment about the steering axis of a force F applied at P (METHOD.md 3):
+// Moment about the steering axis of a force F applied at P (docs/method.md 3):
 // M_axis = e . ((P - A2) x F). Every torque of the thesis' sections 4.2-4.3 is this formula.
 double moment_about_axis(const SteeringAxisPose& pose, const Eigen::Vector3d& point,
                          const Eigen::Vector3d& force) noexcept;

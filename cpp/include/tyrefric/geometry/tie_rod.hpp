@@ -1,11 +1,11 @@
 #pragma once
 // The tie rod between the steering-arm ball joint S (on the upright) and the inner joint R on
-// the rack (METHOD.md 3, thesis 4.16-4.20): rack position from the fixed tie-rod length, the
+// the rack (docs/method.md 3, thesis 4.16-4.20): rack position from the fixed tie-rod length, the
 // total moment about the steering axis produced by the measured tie-rod force, and the
 // inverse (moment -> tie-rod force) used to run the geometry forwards in simulation.
 // The rack moves along y only; the tie rod is a two-force member (force along S - R).
 //
-// Sign (deliberate, see docs/config.md): METHOD.md 3 writes M_tot = e.((S - A2) x (-F_TR u)),
+// Sign (deliberate, see docs/config.md): docs/method.md 3 writes M_tot = e.((S - A2) x (-F_TR u)),
 // the moment of the tie-rod force on the upright. The moment M_pneu = M_tot - M_caster needs
 // is the tyre's total aligning moment about the axis, which that force balances, so its sign
 // is the opposite: M_tot = F_TR e.((S - A2) x u). This matches the thesis (4.3.2: in a left

@@ -1,10 +1,10 @@
 #pragma once
 // The stiff-carcass brush tyre model with parabolic pressure, pure lateral slip
-// (METHOD.md section 5), and its inversion from measured forces to the friction
-// potential (METHOD.md section 6). It is the thesis' tyre model: not a model of
+// (docs/method.md section 5), and its inversion from measured forces to the friction
+// potential (docs/method.md section 6). It is the thesis' tyre model: not a model of
 // a real tyre's carcass compliance or residual torque (see tyre/characteristic).
 //
-// Sign conventions (METHOD.md section 0): alpha > 0 gives Fy > 0 (to the left);
+// Sign conventions (docs/method.md section 0): alpha > 0 gives Fy > 0 (to the left);
 // the aligning moment opposes the slip, Mz = -t*Fy, trail t >= 0.
 //
 // Every function here is noexcept and allocation-free: bad input is reported
@@ -26,7 +26,7 @@ enum class BrushRegime : std::uint8_t {
 
 const char* to_string(BrushRegime regime) noexcept;
 
-// t/a = lambda^3 / (1 + lambda + lambda^2) for the parabolic brush (METHOD.md 5).
+// t/a = lambda^3 / (1 + lambda + lambda^2) for the parabolic brush (docs/method.md 5).
 double trail_over_length_from_adhesion(double adhesion_fraction) noexcept;
 
 // Exact inverse of trail_over_length_from_adhesion on [0, 1/3]; inputs are clamped
@@ -56,7 +56,7 @@ struct InversionSigma {
   double half_length = 0.0;  // [m]
 };
 
-// Where the inversion calls mu observable (METHOD.md 6, "Regimes and validity").
+// Where the inversion calls mu observable (docs/method.md 6, "Regimes and validity").
 struct InversionLimits {
   double adhesion_min = 0.05;      // below: full sliding
   double adhesion_max = 0.95;      // above: full adhesion, not observable
@@ -75,7 +75,7 @@ struct BrushInversionResult {
   BrushRegime regime = BrushRegime::invalid_input;
 };
 
-// Inversion (METHOD.md 6): from Fy [N], Mz [N m], Fz [N], a [m] and Fx [N] to lambda
+// Inversion (docs/method.md 6): from Fy [N], Mz [N m], Fz [N], a [m] and Fx [N] to lambda
 // and the friction potential. mu_potential_* are reported only where observable;
 // the regime says which numbers carry information.
 BrushInversionResult brush_invert(double fy, double mz, double fz, double half_length, double fx,

@@ -1,10 +1,10 @@
 #pragma once
 // A tyre characteristic: the relation between the apparent pneumatic trail
 // t_app = -Mz/Fy and the utilisation u = |Fy|/(mu*Fz) that the per-wheel inversion uses
-// to turn measured Fy, Mz, Fz into the friction potential (METHOD.md 6, generalised).
+// to turn measured Fy, Mz, Fz into the friction potential (docs/method.md 6, generalised).
 //
 // Two kinds:
-//  - brush: the ideal stiff-carcass parabolic brush (METHOD.md 5), closed form; invert()
+//  - brush: the ideal stiff-carcass parabolic brush (docs/method.md 5), closed form; invert()
 //    is brush_invert() itself, so the outputs are identical. It needs the (effective)
 //    half contact length a.
 //  - table: a calibrated T(u; Fz[, mu]) for a real tyre (from a property file or bench

@@ -1,5 +1,5 @@
 #pragma once
-// Half contact length a(Fz) used by the brush inversion (METHOD.md 4). Two explicit sources:
+// Half contact length a(Fz) used by the brush inversion (docs/method.md 4). Two explicit sources:
 //  - footprint: the measured static footprint (thesis appendix A2) - the thesis' choice;
 //  - effective_trail: a_eff = 3 t0(Fz) from the tyre's zero-slip pneumatic trail (bench data
 //    or a property file), consistent for real tyres whose t0 exceeds a_footprint/3.

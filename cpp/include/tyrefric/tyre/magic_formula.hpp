@@ -10,7 +10,7 @@
 //
 // Sign conventions. Property files use the ISO/TYDEX slip angle, for which a positive
 // alpha gives a negative Fy (the published 205/60R15 set: PKY1 < 0 with PDY1 < 0). This
-// project's slip angle (METHOD.md section 0) has the opposite sign: positive alpha gives
+// project's slip angle (docs/method.md section 0) has the opposite sign: positive alpha gives
 // positive Fy. evaluate() takes METHOD's alpha and evaluates the formula at
 // alpha_ISO = -alpha; Fy and Mz are the same physical quantities in both (ISO 8855 axes),
 // so they are returned unchanged and Mz = -t*Fy + Mzr holds with t >= 0.
@@ -50,7 +50,7 @@ struct MagicFormulaCoefficients {
 };
 
 struct MagicFormulaLateral {
-  double fy = 0.0;              // lateral force [N], METHOD.md 0 sign (alpha > 0 -> Fy > 0)
+  double fy = 0.0;              // lateral force [N], docs/method.md 0 sign (alpha > 0 -> Fy > 0)
   double mz = 0.0;              // aligning moment [N m], = -pneumatic_trail*fy + residual_torque
   double pneumatic_trail = 0.0; // t of the trail part [m]
   double residual_torque = 0.0; // Mzr [N m]

@@ -1,5 +1,5 @@
 #pragma once
-// The single-track (bicycle) model of thesis 6.1-6.7 (METHOD.md 2): axle lateral forces from
+// The single-track (bicycle) model of thesis 6.1-6.7 (docs/method.md 2): axle lateral forces from
 // lateral acceleration and yaw acceleration, slip angles, and the split of the front-axle force
 // to the two front wheels by wheel load. Assumptions (the thesis'): no load transfer inside the
 // model, small angles, constant forward speed, one slip angle per axle.
@@ -22,7 +22,7 @@ struct AxleLateralForces {
   double rear = 0.0;   // Fy_R [N]
 };
 
-// m ay = Fy_F cos(delta) + Fy_R,  I_z r_dot = l_F Fy_F cos(delta) - l_R Fy_R  (METHOD.md 2).
+// m ay = Fy_F cos(delta) + Fy_R,  I_z r_dot = l_F Fy_F cos(delta) - l_R Fy_R  (docs/method.md 2).
 AxleLateralForces axle_lateral_forces(const VehicleParameters& p, double ay, double yaw_acceleration,
                                       double steering_angle) noexcept;
 

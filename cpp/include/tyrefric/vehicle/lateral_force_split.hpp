@@ -1,5 +1,5 @@
 #pragma once
-// Sharing the front axle's lateral force (bicycle model, METHOD.md 2) between the two front
+// Sharing the front axle's lateral force (bicycle model, docs/method.md 2) between the two front
 // wheels from each wheel's own slip angle, load and friction estimate (docs/method.md 2,
 // "Split by slip angle", beyond the thesis). The thesis splits by wheel load (thesis 6.6),
 // which is wrong by 15-25 % on a real tyre: cornering stiffness grows less than in proportion

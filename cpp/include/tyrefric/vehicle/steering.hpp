@@ -1,5 +1,5 @@
 #pragma once
-// Front-wheel steering angle from the steering-wheel angle (METHOD.md 2): delta = SWA / i_s,
+// Front-wheel steering angle from the steering-wheel angle (docs/method.md 2): delta = SWA / i_s,
 // or a calibrated table delta(SWA) that replaces the constant ratio. Both wheels get the same
 // delta (no Ackermann table yet).
 #include <vector>

@@ -1,6 +1,6 @@
 #pragma once
 // Velocity of the centre of gravity from the optical sensor mounted at p_s = (x_s, y_s) from
-// the CG (METHOD.md 2): a rigid-body point moves with v_p = v_CG + r z x p, so
+// the CG (docs/method.md 2): a rigid-body point moves with v_p = v_CG + r z x p, so
 //   vx = vx_sensor + r*y_s,   vy = vy_sensor - r*x_s.
 #include <Eigen/Core>
 

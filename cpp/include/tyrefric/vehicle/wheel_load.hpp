@@ -1,5 +1,5 @@
 #pragma once
-// Front wheel loads (METHOD.md 2, 7.3): from the control-arm angle through a calibrated table
+// Front wheel loads (docs/method.md 2, 7.3): from the control-arm angle through a calibrated table
 // (reference car), valid only inside the calibrated load range; or, for cars without arm
 // sensors, a load-transfer model: static front-axle load split evenly plus lateral transfer
 // dFz = m ay h / t_w * k_F per wheel (longitudinal transfer needs ax, which is not an input).

@@ -1,5 +1,5 @@
 #pragma once
-// Causal yaw-acceleration estimate (METHOD.md 2): the yaw-rate signal is low-passed by two
+// Causal yaw-acceleration estimate (docs/method.md 2): the yaw-rate signal is low-passed by two
 // cascaded first-order sections (a critically damped second-order low-pass, -3 dB at the
 // configured cut-off), then differentiated by a backward difference of the filter output,
 // which is exact for a ramp (unity DC gain). Each section's gain uses the actual sample

@@ -30,7 +30,7 @@ bool KinematicConsistencyMonitor::update(double dt, double ay, double yaw_rate, 
   const double dvy = (vy - vy_) / dt;
   vy_ = vy;
   const double g = 1.0 - std::exp(-dt / config_.filter_time_constant_s);
-  residual_ += g * ((ay - (dvy + vx * yaw_rate)) - residual_);  // METHOD.md 2: ay = dvy/dt + vx r
+  residual_ += g * ((ay - (dvy + vx * yaw_rate)) - residual_);  // docs/method.md 2: ay = dvy/dt + vx r
   ay_ += g * (ay - ay_);
   const bool moving = vx >= config_.min_speed;
   const double tolerance = config_.abs_tolerance + config_.rel_tolerance * std::fabs(ay_);

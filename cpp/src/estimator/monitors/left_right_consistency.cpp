@@ -10,7 +10,7 @@ namespace {
 constexpr double kMinAxleForce = 200.0;  // [N] below this no split can be judged
 
 // K = Fy / ((1 + lambda + lambda^2) a^2) of one wheel carrying `fy` with aligning moment
-// magnitude `m` (>= 0): lambda from t/a = m / (fy a) (METHOD.md 6 step 2). K rises with fy.
+// magnitude `m` (>= 0): lambda from t/a = m / (fy a) (docs/method.md 6 step 2). K rises with fy.
 double stiffness_index(double fy, double m, double a, double* adhesion = nullptr) noexcept {
   if (!(fy > 0.0)) {
     if (adhesion) *adhesion = 1.0;
@@ -60,7 +60,7 @@ double LeftRightConsistencyMonitor::stiffness_ratio(double mz_left, double a_lef
       !(a_right > 0.0) || !std::isfinite(mz_left) || !std::isfinite(mz_right)) {
     return -1.0;
   }
-  // Aligning moments oppose the slip (METHOD.md 0); a moment of the wrong sign counts as none.
+  // Aligning moments oppose the slip (docs/method.md 0); a moment of the wrong sign counts as none.
   const double sign = fy_front > 0.0 ? 1.0 : -1.0;
   const double m_left = std::fmax(0.0, -sign * mz_left), m_right = std::fmax(0.0, -sign * mz_right);
   const double predicted = 2.0 / 3.0 * bristle_stiffness_ * tan_alpha;  // K from alpha_F [N/m^2]

@@ -10,7 +10,7 @@ WheelLoadPlausibilityMonitor::WheelLoadPlausibilityMonitor(const WheelLoadPlausi
                                                            const vehicle::VehicleParameters& v, double valid_min,
                                                            double valid_max) noexcept
     : config_(config),
-      // METHOD.md 2: static front-axle load m g l_R / L; lateral transfer m ay h k_F / t_w per wheel.
+      // docs/method.md 2: static front-axle load m g l_R / L; lateral transfer m ay h k_F / t_w per wheel.
       static_axle_load_(v.mass * vehicle::kStandardGravity * v.cg_to_rear_axle / v.wheelbase()),
       transfer_per_ay_(v.mass * v.cg_height * v.front_roll_stiffness_share / v.track_width),
       valid_min_(valid_min),

@@ -1,6 +1,6 @@
 #pragma once
 // Kinematic consistency of the vehicle signals: the lateral acceleration at the CG is
-// ay = dvy/dt + vx r (rigid body, METHOD.md 2), whatever the tyres do. ay and r come from the
+// ay = dvy/dt + vx r (rigid body, docs/method.md 2), whatever the tyres do. ay and r come from the
 // ESC, vx and vy from the optical sensor, so a bias or scale error of the yaw rate (or of ay, or
 // of the optical sensor) breaks the identity. The monitor low-passes the residual
 // ay - (dvy/dt + vx r) and flags `kinematics_inconsistent` when it exceeds

@@ -5,7 +5,7 @@
 // the signals allow, with the one physical constraint that ties the two wheels together:
 //
 // Both front tyres share the slip angle alpha_F and the same bristle stiffness c_p. In the brush
-// model (METHOD.md 5) lambda = 1 - theta |tan alpha| with theta = 2 c_p a^2 / (3 mu Fz), so with
+// model (docs/method.md 5) lambda = 1 - theta |tan alpha| with theta = 2 c_p a^2 / (3 mu Fz), so with
 // mu Fz = Fy / (1 - lambda^3) every wheel obeys
 //     K = Fy / ((1 + lambda + lambda^2) a^2) = (2/3) c_p |tan alpha|,
 // on any surface. The estimator splits the axle force by load (thesis 6.6), which is wrong on a

@@ -1,6 +1,6 @@
 #pragma once
 // Longitudinal slip of the front wheels. The estimator inverts a pure-lateral-slip brush model
-// (METHOD.md 5, 8); drive or brake torque makes the slip combined and the inversion wrong (a
+// (docs/method.md 5, 8); drive or brake torque makes the slip combined and the inversion wrong (a
 // front-wheel-drive car under traction is the thesis' own first caveat). So the monitor flags,
 // it does not estimate: a front wheel's slip ratio kappa = (omega r_dyn - v_w) / v_w beyond a
 // threshold, where v_w = vx -/+ r t_w / 2 is the wheel centre's longitudinal speed (left wheel at

@@ -37,7 +37,7 @@ struct SuiteParameters {
   double adhesion_min = 0.05;               // lambda below: full sliding [-]
 };
 
-// One sample's raw signals (SI, METHOD.md 1) and the estimator's derived values.
+// One sample's raw signals (SI, docs/method.md 1) and the estimator's derived values.
 struct SuiteInputs {
   double t = 0.0;                   // [s]
   double dt = 0.0;                  // the estimator's step, 0 when time did not advance [s]

@@ -2,7 +2,7 @@
 // Tie-rod chain offset monitor. A piezo chain (load washer + charge amplifier) drifts: its zero
 // moves slowly (leakage) or steps (a disturbed reset, a cable). While the car drives straight at
 // low lateral acceleration and yaw rate the tyre's lateral force and aligning moment are near zero
-// (METHOD.md 5: Mz = -t Fy), so the measured tie-rod force there is the chain's offset. The monitor
+// (docs/method.md 5: Mz = -t Fy), so the measured tie-rod force there is the chain's offset. The monitor
 // tracks it with a low-pass over straight samples only, subtracts it while it is within the
 // compensation limit ("compensated", informational), and raises "drift" (blocking) when the
 // offset is beyond that limit or the straight-line residual stays large (the offset is moving

@@ -2,7 +2,7 @@
 // Tie-rod drift in a corner. The straight-line offset monitor cannot see a chain that drifts while
 // the car is cornering; but in a steady corner the tie-rod force is steady too, apart from the part
 // that follows the lateral acceleration (a coasting car's ay falls with its speed, and the force
-// with it, roughly in proportion: METHOD.md 2-3, Fy and so M_tot scale with ay). So the monitor
+// with it, roughly in proportion: docs/method.md 2-3, Fy and so M_tot scale with ay). So the monitor
 // low-passes the force's rate of change and removes the part explained by ay,
 //     residual rate = dF/dt - (F/ay) * d(ay)/dt,
 // while the steering-wheel angle is steady and |ay| is large enough; a residual rate beyond

@@ -1,5 +1,5 @@
 #pragma once
-// Plausibility of the two front wheel loads from the arm-angle sensors (METHOD.md 2, 7.3):
+// Plausibility of the two front wheel loads from the arm-angle sensors (docs/method.md 2, 7.3):
 //  - each load inside the calibrated range of the load table (the sensor saturates outside);
 //  - the axle sum Fz_fl + Fz_fr near the static front-axle load m g l_R / L (lateral load
 //    transfer moves load between the wheels but does not change the sum; ax is not an input,

@@ -1,0 +1,108 @@
+"""The accuracy scorecard (tyrefric accuracy, docs/accuracy.md): its metrics, its worn tyres, and
+that the checked-in numbers are what a rerun gives."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tyrefric import accuracy
+from tyrefric.estimator import Flag
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+TYRES = ROOT / "tests" / "data" / "tyres"
+SEDAN = TYRES / "Sedan_Pac02Tire.tir"
+CHECKED_IN = ROOT / "docs" / "accuracy.csv"
+
+
+def _frames(err, util, valid, std=0.05, dt=0.01, mu=0.5):
+    n = len(err)
+    t = np.arange(n) * dt
+    invalid = int(Flag.estimate_invalid)
+    results = pd.DataFrame({"t": t})
+    truth = pd.DataFrame({"t": t})
+    for w in ("fl", "fr"):
+        results[f"mu_potential_{w}"] = mu + np.asarray(err, dtype=float)
+        results[f"mu_potential_std_{w}"] = std
+        results[f"flags_{w}"] = np.where(np.asarray(valid), 0, invalid)
+        truth[f"mu_{w}"] = mu
+        truth[f"surface_mu_{w}"] = mu
+        truth[f"utilisation_{w}"] = np.asarray(util, dtype=float)
+    return results, truth
+
+
+def test_score_counts_only_settled_excited_samples_and_the_estimators_own_validity():
+    n = 1000  # 10 s at 100 Hz; the first 2 s are not scored
+    err = np.zeros(n)
+    util = np.full(n, 0.5)
+    valid = np.ones(n, dtype=bool)
+    err[100] = 0.9            # during the settling time: not scored
+    util[300:400] = 0.1       # not excited: not scored ...
+    err[300:400] = 0.5        # ... but seen by worst_valid_error_any_u
+    valid[500:600] = False    # the estimator says unknown: not an error
+    err[500:600] = 0.7
+    err[700:710] = 0.2        # ten confidently wrong samples
+    err[800:900] = 0.06       # within 2 sigma = 0.1
+    results, truth = _frames(err, util, valid)
+    s = accuracy.score(results, truth, "fl")
+    scored = n - 200 - 100    # after 2 s, u >= 0.3
+    assert s["samples"] == scored
+    assert s["valid_samples"] == scored - 100
+    assert s["coverage"] == pytest.approx((scored - 100) / scored)
+    assert s["max_abs_error"] == pytest.approx(0.2)
+    assert s["wrong_samples"] == 10
+    assert s["confidently_wrong"] == pytest.approx(10 / (scored - 100))
+    assert s["within_2sigma"] == pytest.approx(1.0 - 10 / (scored - 100))
+    assert s["max_abs_error_any_u"] == pytest.approx(0.5)
+
+
+def test_follow_time_of_a_surface_change():
+    n = 800
+    t = np.arange(n) * 0.01
+    results, truth = _frames(np.zeros(n), np.full(n, 0.5), np.ones(n, dtype=bool))
+    for w in ("fl", "fr"):
+        truth[f"surface_mu_{w}"] = np.where(t < 3.0, 0.4, 1.0)
+        truth[f"mu_{w}"] = truth[f"surface_mu_{w}"]
+        # The estimate ramps from 0.4 to 1.0 between 3 s and 4 s: within 0.1 from 3.8333 s on.
+        results[f"mu_potential_{w}"] = np.clip(0.4 + 0.6 * (t - 3.0), 0.4, 1.0)
+    s = accuracy.score(results, truth, "fl")
+    assert s["follow_worst_s"] == pytest.approx(0.84, abs=0.011)
+
+
+def test_worn_tyre_multiplies_the_files_own_scaling_factors(tmp_path):
+    from tyrefric.magic_formula import MagicFormulaTyre
+
+    (tyre, worn) = accuracy.truth_tyres([SEDAN], tmp_path)
+    assert worn.worn and not tyre.worn and worn.calibration_file == SEDAN
+    base = MagicFormulaTyre.from_tir(SEDAN).coefficients
+    w = MagicFormulaTyre.from_tir(worn.property_file).coefficients
+    for key, factor in accuracy.WEAR_SCALING.items():
+        assert w[key] == pytest.approx(base[key] * factor, rel=1e-12), key
+    assert base["LKY"] == pytest.approx(1.0)  # so the worn file's cornering stiffness is 12 % lower
+
+
+def test_the_checked_in_scorecard_is_what_a_rerun_gives(tmp_path):
+    """A reduced matrix (the Sedan PAC2002 tyre and its worn variant, three drives, seed 1, every
+    configuration) rerun here must give exactly the rows of docs/accuracy.csv: the report is
+    regenerated whenever the estimator, the simulator or the metrics change."""
+    card = accuracy.run([SEDAN], tmp_path, drives=accuracy.REDUCED_DRIVES, seeds=(1,), workers=2)
+    checked = pd.read_csv(CHECKED_IN)
+    key = ["tyre", "drive", "seed", "config", "wheel"]
+    merged = card.rows.merge(checked, on=key, suffixes=("", "_doc"), how="left", validate="one_to_one")
+    assert len(merged) == len(card.rows) == 2 * len(accuracy.REDUCED_DRIVES) * len(accuracy.CONFIGS) * 2
+    for column in ("coverage", "median_abs_error", "p95_abs_error", "max_abs_error", "confidently_wrong",
+                   "within_2sigma", "valid_samples"):
+        now = merged[column].to_numpy(dtype=float)
+        doc = merged[f"{column}_doc"].to_numpy(dtype=float)
+        same = (np.isnan(now) & np.isnan(doc)) | np.isclose(now, doc, rtol=1e-5, atol=1e-6)
+        assert same.all(), f"{column}: rerun {now[~same]} vs docs/accuracy.csv {doc[~same]} -- rerun tyrefric accuracy"
+    # The scorecard tells a good estimator from a bad one: on these drives the brush with a_eff = 3 t0
+    # is valid about as often as the calibrated characteristic but confidently wrong far more often.
+    summary = card.summary().set_index(["config", "worn"])
+    assert summary.loc[("calibrated", False), "confidently_wrong"] * 10 < summary.loc[("brush_effective_trail", False),
+                                                                                      "confidently_wrong"]
+    assert not math.isnan(summary.loc[("calibrated", False), "coverage"])
