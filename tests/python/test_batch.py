@@ -219,16 +219,16 @@ def test_friction_map_finds_the_low_mu_patch(fleet, tmp_path):
     assert lowest["cars"] == 3 and lowest["sigma_mean"] < 0.1
     geojson = json.loads(paths["geojson"].read_text())
     assert len(geojson["features"]) == len(cells) and paths["png"].stat().st_size > 1000
-    # The same on H3 cells (resolution 12, about 9 m edge to edge): the lowest cell is the
+    # The same on H3 cells (resolution 11, about 25 m edge to edge, the patch's size): the lowest cell is the
     # patch centre's cell or a neighbour.
     import h3
 
     streamed, _ = fm.aggregate_results(out, grid, half_life_s=2.0)  # one log at a time
     in_memory, _ = fm.aggregate(fm.observations(out), grid, half_life_s=2.0)
     pd.testing.assert_frame_equal(streamed, in_memory, check_exact=False, rtol=1e-12)
-    hex_cells, _ = fm.aggregate_results(out, fm.H3Grid(12))
+    hex_cells, _ = fm.aggregate_results(out, fm.H3Grid(11))
     low = hex_cells[hex_cells["logs"] >= 3].sort_values("mu").iloc[0]
-    true_cell = h3.latlng_to_cell(float(np.degrees(lat)), float(np.degrees(lon)), 12)
+    true_cell = h3.latlng_to_cell(float(np.degrees(lat)), float(np.degrees(lon)), 11)
     assert h3.grid_distance(low["cell"], true_cell) <= 1 and abs(low["mu"] - TRACK.patch_mu) <= 0.1
     ring = geojson["features"][0]["geometry"]["coordinates"][0]
     assert ring[0] == ring[-1] and len(ring) == 5

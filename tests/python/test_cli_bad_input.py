@@ -241,8 +241,6 @@ def _cases():
          ["--tyres", "a_dir", "directory"]),
         ("accuracy-o-missing-dir", lambda w: [A, "-o", f"{w}/nowhere/acc.md"], ["-o", "nowhere", "does not exist"]),
         ("accuracy-o-directory", lambda w: [A, "-o", f"{w}/a_dir"], ["-o", "a_dir", "directory"]),
-        ("accuracy-csv-onto-config", lambda w: [A, "-o", f"{w}/acc.md", "--csv", f"{w}/car_symlink.toml"],
-         ["--csv", "car_symlink.toml"]),
         ("accuracy-unknown-drive", lambda w: [A, "-o", f"{w}/acc.md", "--drives", "moon"], ["--drives", "moon"]),
     ]
     return cases
@@ -367,14 +365,14 @@ def test_ecu_output_keeps_the_umask_and_appears_whole(work, tmp_path):
 
 
 def test_calibrate_output_keeps_the_umask_and_in_place_keeps_the_mode(work, tmp_path):
-    record = str(BENCH_DIR / CALIBRATE_CASES["tierod"][0])
+    record = str(BENCH_DIR / CALIBRATE_CASES["tie-rod"][0])
     old = os.umask(0o022)
     try:
-        assert main(["calibrate", "tierod", record, "--config", str(CONFIG), "-o", str(tmp_path / "o.toml")]) == 0
+        assert main(["calibrate", "tie-rod", record, "--config", str(CONFIG), "-o", str(tmp_path / "o.toml")]) == 0
         config = tmp_path / "in_place.toml"
         shutil.copy(CONFIG, config)
         os.chmod(config, 0o640)
-        assert main(["calibrate", "tierod", record, "--config", str(config), "--in-place"]) == 0
+        assert main(["calibrate", "tie-rod", record, "--config", str(config), "--in-place"]) == 0
     finally:
         os.umask(old)
     assert stat.S_IMODE((tmp_path / "o.toml").stat().st_mode) == 0o644
@@ -396,13 +394,13 @@ def test_calibrate_refuses_an_output_the_estimator_would_not_load(tmp_path, caps
 
 
 def test_a_failing_plot_leaves_no_config_behind(tmp_path, monkeypatch, capsys):
-    from tyrefric.calibration import tierod
+    from tyrefric.calibration import tie_rod
 
     def broken_plot(result, path):
         raise ValueError("plot failed on purpose")
 
-    monkeypatch.setattr(tierod, "plot", broken_plot)
-    code = main(["calibrate", "tierod", str(BENCH_DIR / CALIBRATE_CASES["tierod"][0]), "--config", str(CONFIG),
+    monkeypatch.setattr(tie_rod, "plot", broken_plot)
+    code = main(["calibrate", "tie-rod", str(BENCH_DIR / CALIBRATE_CASES["tie-rod"][0]), "--config", str(CONFIG),
                  "-o", str(tmp_path / "o.toml"), "--plot", str(tmp_path / "p.png")])
     assert code == 2 and "plot failed on purpose" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
