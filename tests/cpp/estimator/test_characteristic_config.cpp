@@ -173,7 +173,8 @@ TEST(CharacteristicConfig, BrushInversionThroughTheConfigIsBitIdenticalToTheClos
 }
 
 TEST(CharacteristicConfig, TableConfigIsTheInversionTheEstimatorUses) {
-  const EstimatorConfig c = load_config(kCalibrated);
+  EstimatorConfig c = load_config(kCalibrated);
+  c.estimator.model_error = ModelErrorConfig{};  // sigma from the sensor noise alone, as the table's own invert
   const WheelInversion inversion(c);
   tyre::CharacteristicTableData data = c.tyre.characteristic_table;
   const auto table = tyre::TyreCharacteristic::table(data);
