@@ -141,12 +141,16 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
     from tyrefric import accuracy
     from tyrefric.progress import ProgressBar
 
-    tyres = ([_files.input_file(t, "--tyres") for t in args.tyres] if args.tyres
-             else sorted(accuracy.default_tyre_dir().glob("*.tir")))
-    inputs = [("--tyres", t) for t in tyres]
-    # The report is regenerated in place (docs/accuracy.md): overwriting the previous one is its purpose.
-    markdown = _files.output_file(args.output, "-o", inputs, overwrite=True)
-    csv = _files.output_file(args.csv if args.csv else markdown.with_suffix(".csv"), "--csv", inputs, overwrite=True)
+    given = [_files.input_file(t, "--tyres") for t in args.tyres] if args.tyres else []
+
+    def outputs(inputs):
+        # The report is regenerated in place (docs/accuracy.md): overwriting the previous one is its purpose.
+        md = _files.output_file(args.output, "-o", inputs, overwrite=True)
+        return md, _files.output_file(args.csv if args.csv else md.with_suffix(".csv"), "--csv", inputs, overwrite=True)
+
+    outputs([("--tyres", t) for t in given])  # bad outputs are named before any search or work
+    tyres = given or sorted(accuracy.default_tyre_dir().glob("*.tir"))
+    markdown, csv = outputs([("--tyres", t) for t in tyres])
     if not tyres:
         raise ValueError("no truth tyres (.tir) given or found")
     seeds = tuple(args.seeds) if args.seeds else accuracy.SEEDS
