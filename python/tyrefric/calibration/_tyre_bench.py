@@ -128,8 +128,7 @@ def sweeps_from_tir(path: PathLike, loads: Sequence[float], friction_scalings: S
 
 
 def write_config_copy(config_in: PathLike, output: Optional[PathLike], in_place: bool,
-                      edit: Callable[[object], None],
-                      validate: Optional[Callable[[pathlib.Path], None]] = None) -> pathlib.Path:
+                      edit: Callable[[object], None]) -> pathlib.Path:
     """Apply ``edit`` to a tomlkit document of ``config_in`` and write it to ``output`` (never
     overwriting an existing file) or back to the input with ``in_place``; the shared writer
     of every calibration (validated by the estimator's loader, atomic)."""

@@ -335,16 +335,6 @@ def covering_loads(valid_min_n: float, valid_max_n: float) -> List[float]:
     return [float(lo)] + inner + [float(hi)]
 
 
-def _validate_with_estimator_loader(path: pathlib.Path) -> None:
-    """The written config must load in the estimator (the table covers its wheel-load range, ...)."""
-    from tyrefric.config import ConfigError, load_config
-
-    try:
-        load_config(path)
-    except ConfigError as e:
-        raise TyreBenchError(f"the calibrated config would not load: {e}") from None
-
-
 def _run(args: argparse.Namespace) -> int:
     loads = [float(v) for v in args.loads.split(",")] if args.loads else None
     if loads is None and pathlib.Path(args.data).suffix.lower() == ".tir":
