@@ -297,6 +297,8 @@ py::dict config_dict(const EstimatorConfig& c) {
                                                                                       : "relative_to_reset";
     est["vertical_load_reset_load"] = vl.reset_load;
     est["vertical_load_reset_arm_angle"] = vl.reset_arm_angle;
+    est["vertical_load_reset_lateral_force"] = vl.reset_lateral_force;
+    est["vertical_load_reset_aligning_moment"] = vl.reset_aligning_moment;
   }
   py::dict sd;
   sd["lateral_force"] = e.input_std.lateral_force, sd["aligning_moment"] = e.input_std.aligning_moment;

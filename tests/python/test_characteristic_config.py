@@ -61,6 +61,15 @@ def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys)
     assert fresh["tyre"]["cornering_stiffness"]["fz_n"] != default["tyre"]["cornering_stiffness"]["fz_n"]
     del default["tyre"]["characteristic"], fresh["tyre"]["characteristic"]
     del default["tyre"]["cornering_stiffness"], fresh["tyre"]["cornering_stiffness"]
+    # ... and, for the piezo chain, the tyre's straight-ahead forces at the reset load (what the
+    # chain's zero removes besides the wheel-load moment): the Magic Formula at zero slip.
+    reset_load = tyrefric.load_config(DATA / "golf_mk5_variant.toml").to_dict()["estimator"]["vertical_load_reset_load"]
+    tyre = mf.load(mf.DEFAULT_PROPERTY_FILE, {"LTR": 0.5, "LRES": 0.5}).mounted_on("left")
+    straight = tyre.evaluate(np.array([0.0]), reset_load, 1.0)
+    est = fresh["estimator"]
+    assert est.pop("vertical_load_reset_lateral_force_n") == pytest.approx(float(straight.fy[0]), abs=1e-3)
+    assert est.pop("vertical_load_reset_aligning_moment_nm") == pytest.approx(float(straight.mz[0]), abs=1e-4)
+    assert abs(float(straight.mz[0])) > 1.0  # the residual torque the reset removes is real
     assert fresh == default
 
 

@@ -124,6 +124,10 @@ def test_brush_truth_high_mu_default_declines_the_outer_wheel(brush_truth):
 # (effective trail), fr -0.18 / -0.16; low mu fl +0.15 / +0.15, fr +0.12 / +0.08. The bounds are
 # these plus 0.1 as before. The high-mu outer wheel fl sits at the top of the observable range and
 # is (nearly) never reported valid: asserted as such (coverage < 0.1) instead of a bias bound.
+# With the physical corner model and the re-measured model error (Fy 6 %, trail 5 %): high mu fl
+# never valid (footprint) / 10 % at +0.14 (effective trail, within its bound 0.48), fr -0.07 on
+# 47 % / -0.01 on 10 %; the high-mu coverage floors are those less about a third.
+HIGH_MU_COVERAGE = {("brush_footprint", "fr"): 0.3, ("brush_effective_trail", "fr"): 0.06}
 BIAS_BOUNDS = {
     ("steady_high_mu", "brush_footprint"): {"fl": None, "fr": 0.29},
     ("steady_high_mu", "brush_effective_trail"): {"fl": 0.48, "fr": 0.26},
@@ -138,9 +142,11 @@ def test_fused_potential_follows_mf_truth_within_the_brush_bias(closed_loop, nam
     for wheel, e in _errors(sim, results[label]).items():
         bound = BIAS_BOUNDS[(name, label)][wheel]
         if (name, wheel) == ("steady_high_mu", "fl"):
-            assert e.coverage < 0.1, f"{name} {wheel}: the outer wheel valid {e.coverage:.0%} of the drive"
+            limit = 0.1 if bound is None else 0.15  # with a bound, the valid samples are also checked
+            assert e.coverage < limit, f"{name} {wheel}: the outer wheel valid {e.coverage:.0%} of the drive"
         else:
-            assert e.coverage > 0.5, f"{name} {wheel}: fused estimate valid only {e.coverage:.0%} of the drive"
+            floor = HIGH_MU_COVERAGE.get((label, wheel), 0.5) if name == "steady_high_mu" else 0.5
+            assert e.coverage > floor, f"{name} {wheel}: fused estimate valid only {e.coverage:.0%} of the drive"
         if bound is None:
             continue
         assert abs(e.bias) < bound, f"{name} {label} {wheel}: bias {e.bias:+.3f} (truth {e.mu_true_mean:.2f})"
@@ -220,6 +226,11 @@ def test_ramp_follows_both_transitions_in_the_right_order(closed_loop):
 # consistent wheels (low mu fr +0.06 against +0.12 / +0.08, mu_split fr +0.11 against +0.18 /
 # +0.13), which is asserted; their bound is 0.15 (mu_split fr measured +0.11). Other bounds:
 # the measured bias + 0.1. None: the wheel is (correctly) never valid, asserted by coverage.
+# The estimator's corner model made physical (forces at the lowest point of the steered wheel, Fy
+# along the wheel, the piezo zero added back as a force; docs/method.md 3) with the model error
+# re-measured (Fy 6 %, trail 5 %): high mu fl never valid, fr -0.30 on 22 %; mu_split fl 1 % (was
+# 6 % at -0.54 with the 3 % model error), fr +0.07 on 88 %; ramp fl -0.11 on 41 %, fr +0.05 on
+# 18 %. The coverage floors below are those values less about a third; the bounds are unchanged.
 CALIBRATED_BOUNDS = {
     ("steady_high_mu", "fl"): None, ("steady_high_mu", "fr"): 0.47,
     ("steady_low_mu", "fl"): 0.11, ("steady_low_mu", "fr"): 0.15,
@@ -228,7 +239,8 @@ CALIBRATED_BOUNDS = {
 }
 # minimum coverage (default 0.5); None: never valid (coverage < 0.03)
 CALIBRATED_COVERAGE = {("steady_high_mu", "fl"): None, ("mu_split", "fl"): None,
-                       ("ramp_high_to_low", "fr"): 0.15}
+                       ("ramp_high_to_low", "fr"): 0.12, ("ramp_high_to_low", "fl"): 0.3,
+                       ("steady_high_mu", "fr"): 0.15}
 CONSISTENT_INPUTS = {("steady_low_mu", "fr"), ("mu_split", "fr")}
 
 

@@ -46,12 +46,13 @@ POSES = [(0.0, 0.0), (0.0, 0.08), (0.07, -0.05), (0.3, 0.0), (-0.3, 0.05)]
 
 @pytest.mark.parametrize("side", ["left", "right"])
 def test_truth_geometry_against_the_estimator_geometry(absolute_config, side):
-    """Same hard points, two implementations. Straight ahead at the design height they must agree
-    exactly (same contact point, same axis, same tie rod). Elsewhere the truth differs on purpose:
-    (1) its contact point is the lowest point of the steered, cambered wheel, while the estimator
-    carries the design contact point rigidly with the upright (at 0.3 rad steer 17-21 mm apart in
-    x, and that point sinks below the ground); (2) its Fy acts along the wheel's lateral direction,
-    the estimator's along the body's y. The tie-rod lever is the same rigid-body kinematics in both."""
+    """Same hard points, two implementations (numpy Rodrigues here, Eigen AngleAxis/quaternions in
+    C++). They used to differ on purpose: the estimator carried the design contact point rigidly
+    with the upright (at 0.3 rad steer 17-21 mm from the lowest point of the wheel, and below the
+    ground) and applied Fy along the body's y. Both now put the ground forces at the lowest point
+    of the steered, jounced wheel, Fy along the wheel's lateral direction, so at every pose they
+    agree to rounding. What the estimator still cannot know is in the truth only: Fx (rolling
+    resistance, drive), checked below to be what separates them."""
     truth = corner.corners_from_config(absolute_config)[side]
     fy, fz, mz = 3000.0, 5000.0, 40.0
     for steer, arm in POSES:
@@ -59,17 +60,15 @@ def test_truth_geometry_against_the_estimator_geometry(absolute_config, side):
         force = float(geometry.tie_rod_force(absolute_config, side, fy, mz, fz, steer, arm))
         est = geometry.corner_moments(absolute_config, side, force, fy, fz, steer, arm)
         lever = geometry.tie_rod_pose(absolute_config, side, arm, steer)["lever_arm"]
-        rigid_c = np.asarray(geometry.contact_point(absolute_config, side, arm, steer))
+        c = np.asarray(geometry.contact_point(absolute_config, side, arm, steer))
         assert m["lever_arm"][0] == pytest.approx(lever, abs=1e-12)
-        gap = np.linalg.norm(m["contact_point"][0] - rigid_c)
-        if steer == 0.0 and arm == 0.0:
-            assert gap < 1e-12
-            assert m["lateral"][0] == pytest.approx(float(est["mz_caster"]), rel=1e-12)
-            assert m["vertical"][0] == pytest.approx(float(est["mz_vertical"]), rel=1e-12)
-            assert m["tie_rod_force"][0] == pytest.approx(force, rel=1e-12)
-        if abs(steer) == 0.3:
-            assert 0.015 < gap < 0.03
-            assert abs(m["lateral"][0] - float(est["mz_caster"])) > 20.0  # N m: the real difference
+        assert np.linalg.norm(m["contact_point"][0] - c) < 1e-12
+        assert m["lateral"][0] == pytest.approx(float(est["mz_caster"]), rel=1e-12, abs=1e-9)
+        assert m["vertical"][0] == pytest.approx(float(est["mz_vertical"]), rel=1e-12, abs=1e-9)
+        assert m["tie_rod_force"][0] == pytest.approx(force, rel=1e-12)
+        # Rolling resistance (Fx = -0.012 Fz at the contact point) is a truth-only moment: a few N m.
+        with_fx = truth.moments(arm, steer, -0.012 * fz, fy, fz, mz)
+        assert 0.1 < abs(with_fx["total"][0] - m["total"][0]) < 10.0
 
 
 @pytest.mark.parametrize("side", ["left", "right"])

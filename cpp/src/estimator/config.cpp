@@ -251,6 +251,10 @@ TuningConfig read_tuning(TableReader r) {
   }
   // Load at the piezo chain's reset (driving straight); < 0: the static front wheel load.
   t.vertical_load_moment.reset_load = r.number_in_or("vertical_load_reset_load_n", 0.0, 1e5, -1.0);
+  // The tyre's own straight-ahead forces at that reset (left tyre; written by calibrate characteristic).
+  t.vertical_load_moment.reset_lateral_force = r.number_in_or("vertical_load_reset_lateral_force_n", -5000.0, 5000.0, 0.0);
+  t.vertical_load_moment.reset_aligning_moment =
+      r.number_in_or("vertical_load_reset_aligning_moment_nm", -200.0, 200.0, 0.0);
   t.lateral_force_split = r.choice_or("lateral_force_split", {"load", "slip_angle"}, "load") == "slip_angle"
                               ? LateralForceSplitMode::slip_angle
                               : LateralForceSplitMode::load;

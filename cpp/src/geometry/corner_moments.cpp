@@ -1,6 +1,8 @@
 #include "tyrefric/geometry/corner_moments.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace tyrefric::geometry {
 namespace {
@@ -15,9 +17,37 @@ CornerKinematics::CornerKinematics(const SuspensionHardPoints& points, Side side
       vertical_(vertical_load_moment) {
   if (vertical_.mode == VerticalLoadMoment::relative_to_reset) {
     const SteeringAxisPose pose = axis().pose(vertical_.reset_arm_angle);
-    reset_vertical_moment_ = moment_about_axis(pose, axis().contact_point(pose, 0.0),
-                                               Eigen::Vector3d(0.0, 0.0, vertical_.reset_load));
+    const WheelPose wheel = axis().wheel(pose, 0.0);
+    const double mirror = side == Side::left ? 1.0 : -1.0;  // the right tyre is the left one's mirror image
+    const double moment =
+        moment_about_axis(pose, wheel.contact, Eigen::Vector3d(0.0, 0.0, vertical_.reset_load)) +
+        moment_about_axis(pose, wheel.contact, mirror * vertical_.reset_lateral_force * wheel.lateral) +
+        mirror * vertical_.reset_aligning_moment * pose.axis.z();
+    bool valid = false;
+    bool extrapolated = false;
+    const double lever = lever_arm(pose, 0.0, vertical_.reset_arm_angle, &valid, &extrapolated);
+    if (!valid || std::fabs(lever) < kMinLeverArm) {
+      throw std::invalid_argument(std::string("suspension.") + to_string(side) +
+                                  ": the tie-rod lever straight ahead at the reset arm angle " +
+                                  std::to_string(vertical_.reset_arm_angle) + " rad is " + std::to_string(lever) +
+                                  " m; vertical_load_moment = \"relative_to_reset\" needs |lever| >= 1 mm");
+    }
+    reset_tie_rod_force_ = moment / lever;
   }
+}
+
+double CornerKinematics::lever_arm(const SteeringAxisPose& pose, double steer, double arm_angle, bool* valid,
+                                   bool* extrapolated) const noexcept {
+  if (lever_table_) {
+    const auto l = lever_table_->lookup(steer, arm_angle, axis().side());
+    *extrapolated = l.extrapolated;
+    *valid = true;
+    return l.lever_arm;
+  }
+  const TieRodPose rod = rod_.pose(pose, steer);
+  *extrapolated = false;
+  *valid = rod.valid;
+  return rod.lever_arm;
 }
 
 CornerMoments CornerKinematics::external_moments(double fy, double fz, double steer, double arm_angle) const noexcept {
@@ -26,21 +56,12 @@ CornerMoments CornerKinematics::external_moments(double fy, double fz, double st
   m.caster_angle = pose.caster;
   m.kingpin_angle = pose.kingpin;
   m.axis_vertical = pose.axis.z();
-  if (lever_table_) {
-    const auto l = lever_table_->lookup(steer, arm_angle, axis().side());
-    m.lever_arm = l.lever_arm;
-    m.lever_extrapolated = l.extrapolated;
-    m.valid = true;
-  } else {
-    const TieRodPose rod = rod_.pose(pose, steer);
-    m.lever_arm = rod.lever_arm;
-    m.valid = rod.valid;
-  }
+  m.lever_arm = lever_arm(pose, steer, arm_angle, &m.valid, &m.lever_extrapolated);
   m.valid = m.valid && std::fabs(m.lever_arm) >= kMinLeverArm && pose.axis.z() >= kMinAxisVertical;
-  const Eigen::Vector3d c = axis().contact_point(pose, steer);
-  m.caster = moment_about_axis(pose, c, Eigen::Vector3d(0.0, fy, 0.0));  // docs/method.md 3, caster part
+  const WheelPose wheel = axis().wheel(pose, steer);
+  m.caster = moment_about_axis(pose, wheel.contact, fy * wheel.lateral);  // docs/method.md 3, caster part
   if (vertical_.mode != VerticalLoadMoment::none) {
-    m.vertical = moment_about_axis(pose, c, Eigen::Vector3d(0.0, 0.0, fz)) - reset_vertical_moment_;
+    m.vertical = moment_about_axis(pose, wheel.contact, Eigen::Vector3d(0.0, 0.0, fz));
   }
   return m;
 }
@@ -49,7 +70,7 @@ CornerMoments CornerKinematics::from_tie_rod_force(double tie_rod_force, double 
                                                    double arm_angle) const noexcept {
   CornerMoments m = external_moments(fy, fz, steer, arm_angle);
   if (!m.valid) return m;
-  m.total = tie_rod_force * m.lever_arm;
+  m.total = (tie_rod_force + reset_tie_rod_force_) * m.lever_arm;  // docs/method.md 3, the chain's zero
   m.pneumatic = m.total - m.caster - m.vertical;  // docs/method.md 3
   m.tyre = m.pneumatic / m.axis_vertical;                      // M_pneu = Mz e_z
   return m;
@@ -59,7 +80,7 @@ double CornerKinematics::tie_rod_force(double fy, double mz, double fz, double s
   const CornerMoments m = external_moments(fy, fz, steer, arm_angle);
   if (!m.valid) return 0.0;
   const double total = m.caster + m.vertical + mz * m.axis_vertical;
-  return total / m.lever_arm;
+  return total / m.lever_arm - reset_tie_rod_force_;
 }
 
 }  // namespace tyrefric::geometry

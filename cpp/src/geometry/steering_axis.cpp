@@ -46,6 +46,16 @@ SteeringAxisGeometry::SteeringAxisGeometry(const SuspensionHardPoints& points, S
   require(std::fabs(lift) > 1e-6, side,
           "lower_ball_joint_m must not lie on the control-arm pivot axis (arm angle would not move it)");
   bump_sense_ = lift > 0.0 ? 1.0 : -1.0;
+  const Eigen::Vector3d radial = points.wheel_centre - points.contact_patch_centre;
+  wheel_radius_ = radial.norm();
+  require(wheel_radius_ > 0.05, side,
+          "wheel_centre_m must lie at least 50 mm above contact_patch_centre_m (the loaded radius), got " +
+              std::to_string(wheel_radius_ * 1e3) + " mm");
+  const Eigen::Vector3d spin = radial.cross(Eigen::Vector3d::UnitX());
+  require(spin.norm() > 0.5 * wheel_radius_, side,
+          "wheel_centre_m - contact_patch_centre_m must be closer to vertical than 60 deg from it");
+  // The design wheel plane contains x; its spin axis points outboard on either side.
+  design_spin_ = spin.normalized() * (side == Side::left ? 1.0 : -1.0);
 }
 
 SteeringAxisPose SteeringAxisGeometry::pose(double arm_angle) const noexcept {
@@ -70,9 +80,26 @@ Eigen::Vector3d SteeringAxisGeometry::upright_point(const SteeringAxisPose& pose
   return pose.lower_ball_joint + Eigen::AngleAxisd(steer, pose.axis) * bumped_offset;
 }
 
+WheelPose SteeringAxisGeometry::wheel(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept {
+  const double steer = std::isfinite(wheel_steer_angle) ? wheel_steer_angle : 0.0;
+  const Eigen::AngleAxisd turn(steer, pose.axis);
+  WheelPose w;
+  w.centre = pose.lower_ball_joint + turn * (pose.upright_rotation * (points_.wheel_centre - points_.lower_ball_joint));
+  const Eigen::Vector3d spin = turn * (pose.upright_rotation * design_spin_);
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  // Lowest point of the circle (centre, radius, plane normal `spin`): down along the plane's
+  // steepest direction. The spin axis of a road wheel is never vertical, so the norm is > 0.
+  w.contact = w.centre - wheel_radius_ * (up - up.dot(spin) * spin).normalized();
+  Eigen::Vector3d heading = spin.cross(up) * (side_ == Side::left ? 1.0 : -1.0);
+  heading.z() = 0.0;
+  w.heading = heading.normalized();
+  w.lateral = up.cross(w.heading);
+  return w;
+}
+
 Eigen::Vector3d SteeringAxisGeometry::contact_point(const SteeringAxisPose& pose,
                                                     double wheel_steer_angle) const noexcept {
-  return upright_point(pose, points_.contact_patch_centre, wheel_steer_angle);
+  return wheel(pose, wheel_steer_angle).contact;
 }
 
 double moment_about_axis(const SteeringAxisPose& pose, const Eigen::Vector3d& point,

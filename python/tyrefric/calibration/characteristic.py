@@ -18,6 +18,12 @@ separate curves (residual torque and shifts make the tyre asymmetric). The table
 validated by the C++ TyreCharacteristic and written to ``[tyre.characteristic]`` of a config
 copy (keys: docs/characteristic.md). The plot shows T for each load with the brush curve
 t = a_eff lambda^3/(1 + lambda + lambda^2), u = 1 - lambda^3, a_eff = 3 t0.
+
+For a piezo tie-rod chain (``estimator.vertical_load_moment = "relative_to_reset"``) the
+tyre's straight-ahead forces at the reset load (Fy0, Mz0 at zero slip: conicity, ply steer,
+residual torque; 10-15 N m on a real tyre) are part of what the chain's zero removes. They are
+written as ``vertical_load_reset_lateral_force_n`` / ``vertical_load_reset_aligning_moment_nm``
+so the estimator adds the whole reset force back (docs/method.md 3).
 """
 
 from __future__ import annotations
@@ -227,6 +233,25 @@ def calibrate_source(source, loads: Optional[Sequence[float]] = None,
     return calibrate(sweeps, provenance=provenance, **options)
 
 
+def straight_ahead_forces(sweeps: Sequence[Sweep], load: float) -> Tuple[float, float]:
+    """(Fy0, Mz0): the left tyre's lateral force [N] and aligning moment [N m] at zero slip angle
+    and ``load`` [N], interpolated over slip angle then load (clamped at the loads' ends), from the
+    sweeps at the friction level nearest the nominal (scaling 1; bench sweeps: all)."""
+    crossing = [s for s in sweeps if s.slip_angle[0] < 0.0 < s.slip_angle[-1]]
+    if not crossing:
+        raise TyreBenchError("no sweep crosses zero slip angle: the straight-ahead forces at the piezo reset "
+                             "are unknown")
+    levels = {s.friction_scaling for s in crossing}
+    if None not in levels:
+        nominal = min(levels, key=lambda v: abs(v - 1.0))
+        crossing = [s for s in crossing if s.friction_scaling == nominal]
+    crossing.sort(key=lambda s: s.fz)
+    fz = np.array([s.fz for s in crossing])
+    fy0 = np.array([np.interp(0.0, s.slip_angle, s.fy) for s in crossing])
+    mz0 = np.array([np.interp(0.0, s.slip_angle, s.mz) for s in crossing])
+    return float(np.interp(load, fz, fy0)), float(np.interp(load, fz, mz0))
+
+
 def cornering_stiffness_table(property_file, loads: Sequence[float],
                               scaling_coefficients: Optional[Dict[str, float]] = None) -> Dict[str, List[float]]:
     """``[tyre.cornering_stiffness]`` of a property file: C(Fz) = dFy/dalpha at 0.5 deg (central
@@ -347,6 +372,20 @@ def _run(args: argparse.Namespace) -> int:
     result = calibrate_source(args.data, loads, scalings, scaling_coefficients=parse_scaling(args.tir_scaling),
                               points=args.points, mu_tolerance=args.mu_tolerance, min_slope=args.min_slope)
     print(result.summary())
+    from tyrefric.config import load_config
+
+    estimator = load_config(args.config).to_dict()["estimator"]
+    reset = None
+    if estimator["vertical_load_moment"] == "relative_to_reset":
+        # What the piezo chain's zero removes includes the tyre's own straight-ahead forces.
+        reset_load = float(estimator["vertical_load_reset_load"])
+        path = pathlib.Path(args.data)
+        sweeps = (sweeps_from_tir(path, [0.8 * reset_load, reset_load, 1.2 * reset_load], (1.0,), max_slip_deg=1.0,
+                                  step_deg=0.01, scaling_coefficients=parse_scaling(args.tir_scaling))
+                  if path.suffix.lower() == ".tir" else read_sweeps(path))
+        reset = straight_ahead_forces(sweeps, reset_load)
+        print(f"straight ahead at the piezo reset (Fz = {reset_load:.0f} N): Fy0 = {reset[0]:+.1f} N, "
+              f"Mz0 = {reset[1]:+.2f} N m (left tyre)")
     table = config_tables(result)
     stiffness = None
     if pathlib.Path(args.data).suffix.lower() == ".tir":
@@ -357,6 +396,10 @@ def _run(args: argparse.Namespace) -> int:
         table_of(document, "tyre")["characteristic"] = table
         if stiffness is not None:
             table_of(document, "tyre")["cornering_stiffness"] = stiffness
+        if reset is not None:
+            estimator_table = table_of(document, "estimator")
+            estimator_table["vertical_load_reset_lateral_force_n"] = round(reset[0], 3)
+            estimator_table["vertical_load_reset_aligning_moment_nm"] = round(reset[1], 4)
 
     return finish_edit(args, edit, lambda path: plot(result, path))
 

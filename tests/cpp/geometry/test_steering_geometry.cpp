@@ -2,6 +2,7 @@
 // on the bundled (representative) hard points of docs/method.md 3.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "eigen_near.hpp"
@@ -81,8 +82,8 @@ TEST(SteeringAxis, MomentOfALateralForceAtTheContactPoint) {
 TEST(SteeringAxis, SteeringRotatesAboutTheAxis) {
   const SteeringAxisGeometry left(default_left(), Side::left);
   const auto pose = left.pose(0.03);
-  const Vector3d c0 = left.contact_point(pose, 0.0);
-  const Vector3d c1 = left.contact_point(pose, 20 * kDeg);
+  const Vector3d c0 = left.upright_point(pose, default_left().contact_patch_centre, 0.0);
+  const Vector3d c1 = left.upright_point(pose, default_left().contact_patch_centre, 20 * kDeg);
   const auto along = [&](const Vector3d& x) { return (x - pose.lower_ball_joint).dot(pose.axis); };
   const auto off = [&](const Vector3d& x) { return (x - pose.lower_ball_joint).cross(pose.axis).norm(); };
   EXPECT_NEAR(along(c1), along(c0), 1e-12);
@@ -91,6 +92,50 @@ TEST(SteeringAxis, SteeringRotatesAboutTheAxis) {
   const Vector3d r0 = (c0 - pose.lower_ball_joint) - along(c0) * pose.axis;
   const Vector3d r1 = (c1 - pose.lower_ball_joint) - along(c1) * pose.axis;
   EXPECT_NEAR(std::atan2(pose.axis.dot(r0.cross(r1)), r0.dot(r1)), 20 * kDeg, 1e-12);
+}
+
+TEST(SteeringAxis, ContactIsTheLowestPointOfTheSteeredWheel) {
+  // The wheel's circle (centre, radius, spin axis) turns with the upright; the ground forces act at
+  // its lowest point. Check against a brute-force search over the circle, and that the point
+  // differs from the design contact point carried rigidly once the wheel is steered about the
+  // inclined axis (which is why the rigid point is not used).
+  const SteeringAxisGeometry left(default_left(), Side::left);
+  const SteeringAxisGeometry right(mirrored(default_left()), Side::right);
+  for (const double arm : {-0.2, 0.0, 0.15}) {
+    for (const double steer : {-0.3, 0.0, 0.07, 0.3}) {
+      for (const SteeringAxisGeometry* g : {&left, &right}) {
+        const auto pose = g->pose(arm);
+        const auto w = g->wheel(pose, steer);
+        const Vector3d rigid_c = g->upright_point(pose, g->hard_points().contact_patch_centre, steer);
+        const Vector3d rigid_centre = g->upright_point(pose, g->hard_points().wheel_centre, steer);
+        EXPECT_NEAR((w.centre - rigid_centre).norm(), 0.0, 1e-12);
+        const double radius = (g->hard_points().wheel_centre - g->hard_points().contact_patch_centre).norm();
+        // Points of the circle: centre + radius (cos t a + sin t b), a, b spanning the wheel plane.
+        const Vector3d a = (rigid_c - w.centre).normalized();
+        const Vector3d spin = (w.centre - rigid_c).cross(w.heading).normalized();
+        const Vector3d b = spin.cross(a).normalized();
+        double lowest = 1e9;
+        for (int k = 0; k < 60000; ++k) {
+          const double t = 2.0 * M_PI * k / 60000.0;
+          lowest = std::min(lowest, (w.centre + radius * (std::cos(t) * a + std::sin(t) * b)).z());
+        }
+        EXPECT_NEAR(w.contact.z(), lowest, 1e-8);
+        EXPECT_NEAR((w.contact - w.centre).norm(), radius, 1e-12);
+        EXPECT_LE(w.contact.z(), rigid_c.z() + 1e-12);
+        EXPECT_NEAR(w.heading.z(), 0.0, 1e-14);
+        EXPECT_NEAR(w.lateral.dot(w.heading), 0.0, 1e-14);
+        EXPECT_NEAR(w.lateral.z(), 0.0, 1e-14);
+        if (std::fabs(steer) == 0.3) {
+          EXPECT_GT((w.contact - rigid_c).norm(), 0.005);
+        }
+      }
+    }
+  }
+  // Straight ahead at the design height: the design contact point, heading x, lateral y.
+  const auto w = left.wheel(left.pose(0.0), 0.0);
+  EXPECT_NEAR((w.contact - default_left().contact_patch_centre).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((w.heading - Vector3d::UnitX()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((w.lateral - Vector3d::UnitY()).norm(), 0.0, 1e-12);
 }
 
 TEST(TieRod, LeverArmAtTheDesignPositionByHand) {
@@ -176,23 +221,60 @@ TEST(CornerKinematics, VerticalLoadMomentByHandAndRoundTrip) {
   EXPECT_EQ(without.from_tie_rod_force(0.0, 0.0, 4000.0, 0.0, 0.0).vertical, 0.0);
 }
 
-TEST(CornerKinematics, RelativeToResetSubtractsTheResetStateMoment) {
-  // A piezo chain zeroed straight ahead at Fz_reset and arm angle phi_reset sees
-  // m_v(steer, phi, Fz) - m_v(0, phi_reset, Fz_reset): zero at the reset state, the absolute
-  // moment minus a constant elsewhere.
+TEST(CornerKinematics, RelativeToResetAddsBackTheResetForce) {
+  // A piezo chain zeroed straight ahead at Fz_reset and arm angle phi_reset reports the tie-rod
+  // force minus the force then, F_reset = m_v(0, phi_reset, Fz_reset) / l(0, phi_reset) (the wheel
+  // load's moment is all the rod carries at the reset). So the absolute chain's tie-rod force for a
+  // state, minus F_reset, is what the relative chain reads, and both must return the same Mz.
   const double fz_reset = 3900.0, phi_reset = 0.02;
   const CornerKinematics absolute(default_left(), Side::left, std::nullopt, {VerticalLoadMoment::absolute, 0.0, 0.0});
   const CornerKinematics relative(default_left(), Side::left, std::nullopt,
                                   {VerticalLoadMoment::relative_to_reset, fz_reset, phi_reset});
-  EXPECT_NEAR(relative.from_tie_rod_force(0.0, 0.0, fz_reset, 0.0, phi_reset).vertical, 0.0, 1e-12);
-  const double at_reset = absolute.from_tie_rod_force(0.0, 0.0, fz_reset, 0.0, phi_reset).vertical;
-  EXPECT_GT(std::fabs(at_reset), 10.0);  // tens of N m: what the reset removes
-  for (double steer : {-0.3, 0.0, 0.2}) {
+  const TieRodGeometry rod(SteeringAxisGeometry(default_left(), Side::left));
+  const auto reset_pose = rod.axis_geometry().pose(phi_reset);
+  const double m_reset = moment_about_axis(reset_pose, rod.axis_geometry().wheel(reset_pose, 0.0).contact,
+                                           Vector3d(0.0, 0.0, fz_reset));
+  EXPECT_GT(std::fabs(m_reset), 10.0);  // tens of N m: what the reset removes
+  const double f_reset = m_reset / rod.pose(reset_pose, 0.0).lever_arm;
+  // At the reset state the chain reads zero and the tyre moment is zero.
+  EXPECT_NEAR(relative.tie_rod_force(0.0, 0.0, fz_reset, 0.0, phi_reset), 0.0, 1e-9);
+  EXPECT_NEAR(relative.from_tie_rod_force(0.0, 0.0, fz_reset, 0.0, phi_reset).tyre, 0.0, 1e-9);
+  double worst_moment_difference_error = 0.0;
+  for (double steer : {-0.3, 0.0, 0.07, 0.2}) {
     for (double fz : {2500.0, 6000.0}) {
-      EXPECT_NEAR(relative.from_tie_rod_force(0.0, 0.0, fz, steer, 0.05).vertical,
-                  absolute.from_tie_rod_force(0.0, 0.0, fz, steer, 0.05).vertical - at_reset, 1e-9);
+      const double fy = 2000.0, mz = -40.0, arm = 0.05;
+      const double f_abs = absolute.tie_rod_force(fy, mz, fz, steer, arm);
+      EXPECT_NEAR(relative.tie_rod_force(fy, mz, fz, steer, arm), f_abs - f_reset, 1e-9);
+      const CornerMoments m = relative.from_tie_rod_force(f_abs - f_reset, fy, fz, steer, arm);
+      EXPECT_NEAR(m.tyre, mz, 1e-9);
+      EXPECT_NEAR(m.vertical, absolute.from_tie_rod_force(f_abs, fy, fz, steer, arm).vertical, 1e-12);
+      // The older model (relative force times today's lever, minus a moment difference) errs where
+      // the lever differs from the reset lever: it must not be what is computed.
+      const double moment_difference = (f_abs - f_reset) * m.lever_arm - m.caster - (m.vertical - m_reset);
+      worst_moment_difference_error = std::max(worst_moment_difference_error,
+                                               std::fabs(moment_difference / m.axis_vertical - mz));
     }
   }
+  EXPECT_GT(worst_moment_difference_error, 1.0);  // N m: the difference the force model removes
+}
+
+TEST(CornerKinematics, ResetStateIncludesTheTyresStraightAheadForces) {
+  // A tyre with residual forces (left: Fy0, Mz0; the right tyre is the mirror: -Fy0, -Mz0) driving
+  // straight at the reset: the chain reads zero there, and the estimator returns that Mz again.
+  const double fz_reset = 4200.0, phi_reset = 0.01, fy0 = 60.0, mz0 = -12.0;
+  const VerticalLoadMomentModel model{VerticalLoadMoment::relative_to_reset, fz_reset, phi_reset, fy0, mz0};
+  const CornerKinematics left(default_left(), Side::left, std::nullopt, model);
+  const CornerKinematics right(mirrored(default_left()), Side::right, std::nullopt, model);
+  const CornerKinematics left_abs(default_left(), Side::left, std::nullopt, {VerticalLoadMoment::absolute, 0.0, 0.0});
+  EXPECT_NEAR(left.tie_rod_force(fy0, mz0, fz_reset, 0.0, phi_reset), 0.0, 1e-9);
+  EXPECT_NEAR(right.tie_rod_force(-fy0, -mz0, fz_reset, 0.0, phi_reset), 0.0, 1e-9);
+  EXPECT_NEAR(left.from_tie_rod_force(0.0, fy0, fz_reset, 0.0, phi_reset).tyre, mz0, 1e-9);
+  EXPECT_NEAR(right.from_tie_rod_force(0.0, -fy0, fz_reset, 0.0, phi_reset).tyre, -mz0, 1e-9);
+  // Elsewhere the reading is the absolute chain's force minus the reset force.
+  const double f_reset = left_abs.tie_rod_force(fy0, mz0, fz_reset, 0.0, phi_reset);
+  EXPECT_GT(std::fabs(f_reset), 100.0);
+  EXPECT_NEAR(left.tie_rod_force(2500.0, -45.0, 3000.0, 0.08, -0.1),
+              left_abs.tie_rod_force(2500.0, -45.0, 3000.0, 0.08, -0.1) - f_reset, 1e-9);
 }
 
 TEST(CornerKinematics, LeverArmTableReplacesTheComputedLever) {

@@ -14,23 +14,32 @@
 namespace tyrefric::geometry {
 
 // What the tie-rod chain measures of the wheel load's moment about the steering axis,
-// m_v(steer, arm, Fz) = e . ((C - A2) x Fz e_z):
+// m_v(steer, arm, Fz) = e . ((C - A2) x Fz e_z) (docs/method.md 3):
 //   none              - ignored (the thesis);
 //   absolute          - all of it (a strain-gauge chain: zero is zero force);
-//   relative_to_reset - m_v - m_v(0, arm_reset, Fz_reset): a piezo chain with a charge
-//                       amplifier, zeroed at its reset while driving straight at Fz_reset.
+//   relative_to_reset - a piezo chain with a charge amplifier, zeroed at its reset while driving
+//                       straight at Fz_reset: it measures the tie-rod FORCE relative to the force
+//                       then, F_reset = M_reset / l(0, arm_reset), where M_reset is the moment the
+//                       rod carried at the reset: m_v(0, arm_reset, Fz_reset) plus the tyre's own
+//                       straight-ahead forces (residual Fy0 and Mz0 of conicity and ply steer,
+//                       10-15 N m on a real tyre). The force is added back before the lever
+//                       multiplies it and the absolute m_v is subtracted; subtracting a moment
+//                       difference instead is wrong by F_reset (l(steer, arm) - l(0, arm_reset)).
 enum class VerticalLoadMoment : std::uint8_t { none, absolute, relative_to_reset };
 
 struct VerticalLoadMomentModel {
   VerticalLoadMoment mode = VerticalLoadMoment::none;
   double reset_load = 0.0;       // Fz at the reset [N] (relative_to_reset)
   double reset_arm_angle = 0.0;  // control-arm angle at that load [rad]
+  // The LEFT tyre's straight-ahead forces at the reset (the right tyre is its mirror: -Fy0, -Mz0).
+  double reset_lateral_force = 0.0;    // Fy0 [N]
+  double reset_aligning_moment = 0.0;  // Mz0 [N m]
 };
 
 struct CornerMoments {
-  double total = 0.0;           // M_tot about the steering axis [N m]
-  double caster = 0.0;          // M_caster, Fy at C [N m]
-  double vertical = 0.0;        // Fz at C as the chain sees it (VerticalLoadMoment) [N m]
+  double total = 0.0;           // M_tot about the steering axis [N m] (with the reset force added back)
+  double caster = 0.0;          // M_caster, Fy at the contact point along the wheel's lateral [N m]
+  double vertical = 0.0;        // m_v, Fz at the contact point (0 for VerticalLoadMoment::none) [N m]
   double pneumatic = 0.0;       // M_pneu = M_tot - M_caster - M_vertical [N m]
   double tyre = 0.0;            // Mz = M_pneu / e_z, about the wheel's vertical axis [N m]
   double lever_arm = 0.0;       // tie-rod lever used [m]
@@ -48,7 +57,8 @@ class CornerKinematics {
                    std::optional<LeverArmTable> lever_arm_table = std::nullopt,
                    VerticalLoadMomentModel vertical_load_moment = {});
 
-  // Measured tie-rod force [N, tension > 0] -> moments, for a wheel with lateral force fy [N] and
+  // Throws std::invalid_argument if the lever at the reset state is unusable (relative_to_reset).
+  // Measured tie-rod force [N, tension > 0, as the chain reports it] -> moments, for a wheel with lateral force fy [N] and
   // load fz [N] at wheel steer angle [rad] and arm angle [rad].
   CornerMoments from_tie_rod_force(double tie_rod_force, double fy, double fz, double wheel_steer_angle,
                                    double arm_angle) const noexcept;
@@ -67,7 +77,10 @@ class CornerKinematics {
   TieRodGeometry rod_;
   std::optional<LeverArmTable> lever_table_;
   VerticalLoadMomentModel vertical_;
-  double reset_vertical_moment_ = 0.0;  // m_v at the reset state [N m]
+  double lever_arm(const SteeringAxisPose& pose, double wheel_steer_angle, double arm_angle, bool* valid,
+                   bool* extrapolated) const noexcept;
+
+  double reset_tie_rod_force_ = 0.0;  // true tie-rod force at the piezo reset (relative_to_reset) [N]
 };
 
 }  // namespace tyrefric::geometry

@@ -43,6 +43,14 @@ struct SteeringAxisPose {
   double kingpin = 0.0;  // sigma [rad], top leaning inboard > 0 on both sides
 };
 
+// The steered, jounced wheel on the ground (docs/method.md 3).
+struct WheelPose {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();   // wheel centre [m]
+  Eigen::Vector3d contact = Eigen::Vector3d::Zero();  // lowest point of the wheel's circle [m]
+  Eigen::Vector3d heading = Eigen::Vector3d::UnitX(); // unit, the wheel's rolling direction in the ground plane
+  Eigen::Vector3d lateral = Eigen::Vector3d::UnitY(); // unit, e_z x heading: the direction of the tyre's Fy
+};
+
 class SteeringAxisGeometry {
  public:
   // Validates the points (distinct pivots, B1 above A2, A2 off the arm's pivot axis);
@@ -59,7 +67,13 @@ class SteeringAxisGeometry {
   Eigen::Vector3d upright_point(const SteeringAxisPose& pose, const Eigen::Vector3d& design_point,
                                 double wheel_steer_angle) const noexcept;
 
-  // Contact-patch centre C under bump and steer (docs/method.md 3).
+  // The wheel under bump and steer: its centre and spin axis turn with the upright; the ground
+  // forces act at the lowest point of its circle, not at the design contact point carried
+  // rigidly (which leaves the ground when the wheel turns about an inclined axis), and the
+  // tyre's Fy acts along the wheel's lateral direction, not the body's y (docs/method.md 3).
+  WheelPose wheel(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept;
+
+  // Contact point under bump and steer: wheel(pose, steer).contact (docs/method.md 3).
   Eigen::Vector3d contact_point(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept;
 
   const SuspensionHardPoints& hard_points() const noexcept { return points_; }
@@ -71,6 +85,8 @@ class SteeringAxisGeometry {
   Eigen::Vector3d pivot_axis_;  // unit, A1r -> A1f
   double bump_sense_;           // +1 or -1: the rotation sense about pivot_axis_ that lifts A2
   Eigen::Vector3d design_axis_;
+  Eigen::Vector3d design_spin_;  // unit spin axis at the design position, pointing outboard
+  double wheel_radius_;          // |wheel centre - contact-patch centre| at the design position [m]
 };
 
 // Moment about the steering axis of a force F applied at P (docs/method.md 3):
