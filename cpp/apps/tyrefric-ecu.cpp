@@ -6,7 +6,9 @@
 //
 // Estimates go to stdout (or --output) as CSV with Estimator.run's columns; with --tx IFACE
 // also as CAN frames of the output DBC (and/or --tx-log FILE as a candump log). SIGINT and
-// SIGTERM stop the loop; a summary goes to stderr. Everything is set up before the loop;
+// SIGTERM stop the loop; a summary goes to stderr. --output and --tx-log are written to a
+// temporary file beside the target and renamed over it when the run ends (a replay's end,
+// a live run's SIGINT/SIGTERM), so the target is never a partial file. Everything is set up before the loop;
 // the loop itself (poll/read, decode, supervise, estimate, write) allocates nothing.
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -36,6 +38,7 @@
 #include "tyrefric/pipeline/can_estimator.hpp"
 #include "tyrefric/pipeline/candump_replay.hpp"
 #include "tyrefric/pipeline/estimate_output.hpp"
+#include "tyrefric/pipeline/live_loop.hpp"
 #include "tyrefric/pipeline/replay_loop.hpp"
 
 using namespace tyrefric;
@@ -291,7 +294,8 @@ void print_summary(const pipeline::PipelineConfig& cfg, const pipeline::CanEstim
   for (std::size_t b = 0; b < p.bus_count(); ++b) {
     std::fprintf(e, ", %s %llu", cfg.can->buses[b].name.c_str(), static_cast<unsigned long long>(c.frames_per_bus[b]));
   }
-  std::fprintf(e, ", unknown bus %llu\n", static_cast<unsigned long long>(c.unknown_bus_frames));
+  std::fprintf(e, ", unknown bus %llu, our own (local) %llu\n", static_cast<unsigned long long>(c.unknown_bus_frames),
+               static_cast<unsigned long long>(s.local_frames));
   std::fprintf(e, "  decode errors: %llu, unknown ids: %llu, counter gaps: %llu, checksum failures: %llu, time reversals: %llu\n",
                static_cast<unsigned long long>(s.decode_errors), static_cast<unsigned long long>(s.unknown_ids),
                static_cast<unsigned long long>(s.counter_gaps), static_cast<unsigned long long>(s.checksum_failures),
@@ -385,23 +389,15 @@ int run(const Options& o) {
     if (o.tx_log == o.output) throw FileError("--tx-log '" + o.tx_log + "': is also --output");
   }
 
-  // Outputs, all opened before the loop. A replay writes them beside their targets and
-  // renames them in at the end; live output goes straight to the file (it may run for days).
+  // Outputs, all opened before the loop, are written beside their targets and renamed in
+  // at the end (live: after SIGINT/SIGTERM), so no failure or stop leaves a partial file
+  // or a truncated old one (a killed process leaves only its hidden temporary file).
   std::FILE* out = stdout;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> out_file(nullptr, &std::fclose);
   std::unique_ptr<StagedFile> staged_output, staged_tx_log;
   if (!o.output.empty()) {
-    std::string path = o.output;
-    if (replaying) {
-      staged_output = std::make_unique<StagedFile>("--output", o.output);
-      path = staged_output->path();
-    } else {
-      const std::string dir = parent_dir(o.output);
-      struct stat sd {};
-      if (::stat(dir.c_str(), &sd) != 0 || !S_ISDIR(sd.st_mode)) {
-        throw FileError("--output '" + o.output + "': folder '" + dir + "' does not exist");
-      }
-    }
+    staged_output = std::make_unique<StagedFile>("--output", o.output);
+    const std::string path = staged_output->path();
     out_file.reset(std::fopen(path.c_str(), "w"));
     if (!out_file) throw FileError("--output '" + o.output + "': cannot open for writing: " + std::strerror(errno));
     out = out_file.get();
@@ -420,12 +416,8 @@ int run(const Options& o) {
     encoder = std::make_unique<pipeline::EstimateFrameEncoder>(can::load_dbc(path), pipe.estimator().fault_flags());
     if (!o.tx.empty()) tx = std::make_unique<CanTransmitter>(o.tx);
     if (!o.tx_log.empty()) {
-      std::string path = o.tx_log;
-      if (replaying) {
-        staged_tx_log = std::make_unique<StagedFile>("--tx-log", o.tx_log);
-        path = staged_tx_log->path();
-      }
-      tx_log = std::make_unique<can::CandumpWriter>(path);
+      staged_tx_log = std::make_unique<StagedFile>("--tx-log", o.tx_log);
+      tx_log = std::make_unique<can::CandumpWriter>(staged_tx_log->path());
     }
   }
   const std::string tx_name = o.tx.empty() ? std::string("tx") : o.tx;
@@ -456,7 +448,7 @@ int run(const Options& o) {
 
   if (!o.can.empty()) {
     // Live: one reader over all configured buses, in bus order.
-    can::SocketCanOptions opts;
+    std::vector<std::string> interfaces;
     for (const auto& [name, iface] : o.can) {
       bool known = false;
       for (const auto& b : cc.buses) known = known || b.name == name;
@@ -472,37 +464,21 @@ int run(const Options& o) {
         if (name == b.name) iface = i;
       }
       if (iface.empty()) throw UsageError("--can: no interface for bus '" + b.name + "' (give " + b.name + "=IFACE)");
-      opts.interfaces.push_back(iface);
+      interfaces.push_back(iface);
     }
-    opts.filters = pipe.supervisor().needed_ids();
-    // Software stamps are CLOCK_REALTIME, the clock the ticks run on (hardware stamps
-    // may be a raw controller clock).
-    opts.timestamps = can::TimestampMode::software;
+    const can::SocketCanOptions opts = pipeline::live_options(pipe, std::move(interfaces));
     can::SocketCanReader reader(opts);  // throws SocketCanError (EAFNOSUPPORT, ENODEV, ...)
     // The CANopen master (NMT start, SYNC) sends on the tie-rod bus.
     std::unique_ptr<CanTransmitter> master;
     if (cc.tie_rod.enabled) master = std::make_unique<CanTransmitter>(opts.interfaces[cc.tie_rod.bus]);
-    std::vector<std::uint64_t> drops(cc.buses.size(), 0);
     header_done = true;
     if (!csv.write_header()) write_failed = true;
-    can::Frame frames[64];
-    can::Frame master_frames[8];
+    pipeline::LiveLoop loop(reader, pipe);
+    auto send = [&](const can::Frame& f) noexcept {
+      if (master) master->send(f);
+    };
     while (!g_stop) {
-      can::PollStatus status{};
-      const std::size_t n = reader.poll(frames, 64, 2, status);
-      for (std::size_t i = 0; i < n; ++i) pipe.push(frames[i], sink);
-      const std::int64_t now = realtime_ns();
-      for (std::size_t b = 0; b < cc.buses.size(); ++b) {
-        const std::uint64_t d = reader.health(b).kernel_drops;
-        if (d != drops[b]) pipe.on_kernel_drops(b, d - drops[b], now);
-        drops[b] = d;
-      }
-      pipe.advance_to(now, sink);
-      if (master) {
-        const std::size_t m = pipe.supervisor().tick(now, master_frames, 8);
-        for (std::size_t i = 0; i < m; ++i) master->send(master_frames[i]);
-      }
-      if (status == can::PollStatus::failed) break;
+      if (loop.step(2, realtime_ns, sink, send) == can::PollStatus::failed) break;
     }
     std::fflush(out);
     print_summary(cfg, pipe, nullptr, tx.get(), tx_log_frames, g_stop != 0);

@@ -361,6 +361,24 @@ def test_ecu_output_keeps_the_umask_and_appears_whole(work, tmp_path):
     assert len(out.read_text().splitlines()) > 50
 
 
+def test_ecu_live_output_is_staged_so_a_failed_start_keeps_the_old_file(work, tmp_path):
+    """Live --can wrote --output in place: the file was truncated before the reader even
+    opened. Now it is a temporary file renamed over the target when the run ends (also on
+    SIGINT); a run that cannot start (no PF_CAN here, or no such interface) leaves the old
+    file byte-identical and no temporary file beside it."""
+    if pathlib.Path("/sys/class/net/can0").exists():
+        pytest.skip("this machine has a can0: the live run would start")
+    out = tmp_path / "estimates.csv"
+    out.write_text("t,mu_fl\n0.0,0.5\n")
+    before = snapshot(tmp_path)
+    run = subprocess.run([_ecu_program(), "--config", str(work / "car.toml"), "--can",
+                          "vehicle=can0,optical=can1,tie_rod=can2", "--output", str(out), "--tx-log",
+                          str(tmp_path / "tx.log")], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 3, run.stderr
+    assert "CAN interface" in run.stderr
+    assert snapshot(tmp_path) == before
+
+
 # ------------------------------------------------------------------ file hygiene of good runs
 
 

@@ -101,6 +101,7 @@ struct SignalSupervisor::State {
   std::vector<std::int64_t> drop_until_ns;
   std::vector<std::int64_t> last_t_ns;
   std::vector<BusStateModel> bus_state;
+  std::vector<std::uint8_t> link_down;
 };
 
 SignalSupervisor::SignalSupervisor(const CanConfig& config)
@@ -119,6 +120,7 @@ SignalSupervisor::SignalSupervisor(const CanConfig& config)
   state_->drop_until_ns.assign(decoders_.size(), INT64_MIN);
   state_->last_t_ns.assign(decoders_.size(), INT64_MIN);
   state_->bus_state.resize(decoders_.size());
+  state_->link_down.assign(decoders_.size(), 0);
 
   if (config_.channel_names.size() > kMaxChannels) {
     throw std::invalid_argument("can: at most " + std::to_string(kMaxChannels) + " channels");
@@ -255,6 +257,13 @@ void SignalSupervisor::on_frame(const Frame& f) noexcept {
     state_->bus_state[bus].on_frame(f);
     return;
   }
+  if (f.local) {
+    ++counters_.local_frames;
+    if (tie_rod_ && bus == config_.tie_rod.bus && f.kind == FrameKind::data && !f.extended && f.id == canopen::kSyncId) {
+      tie_rod_->on_frame(f);
+    }
+    return;
+  }
   if (f.t_ns < state_->last_t_ns[bus]) ++counters_.time_reversals;
   state_->last_t_ns[bus] = f.t_ns;
   if (tie_rod_ && bus == config_.tie_rod.bus && tie_rod_->on_frame(f)) {
@@ -336,6 +345,17 @@ void SignalSupervisor::on_kernel_drops(std::size_t bus, std::uint64_t dropped, s
   }
 }
 
+void SignalSupervisor::on_link(std::size_t bus, LinkState link, std::int64_t now_ns) noexcept {
+  if (bus >= state_->link_down.size()) return;
+  const bool down = link != LinkState::up;
+  if (!down && state_->link_down[bus]) state_->bus_state[bus].restart(now_ns);
+  state_->link_down[bus] = down ? 1 : 0;
+  if (!down) return;
+  for (auto& st : state_->inputs) {
+    if (st.configured && st.bus == bus) st.good_run = 0, st.latched |= quality::link_down;
+  }
+}
+
 std::size_t SignalSupervisor::tick(std::int64_t now_ns, Frame* out, std::size_t capacity) noexcept {
   if (!tie_rod_) return 0;
   const std::size_t n = tie_rod_->tick(now_ns, out, capacity);
@@ -363,6 +383,7 @@ SupervisedSample SignalSupervisor::sample(std::int64_t now_ns) noexcept {
       }
     }
     if (now_ns < state_->drop_until_ns[st.bus]) q |= quality::kernel_drop;
+    if (state_->link_down[st.bus]) q |= quality::link_down;
     const BusStateModel& bs = state_->bus_state[st.bus];
     if (bs.state() == BusState::bus_off ||
         (bs.last_bus_off_ns() != INT64_MIN && now_ns - bs.last_change_ns() < config_.supervision.bus_off_holdoff_ns)) {

@@ -102,7 +102,7 @@ std::string describe(SocketCanErrorKind kind, const std::string& name, int err, 
 // Opens, configures and binds one raw CAN socket; returns fd or -1 with err/call set.
 // No allocation, no exceptions (also used for rebinding from poll()).
 int open_can_socket(const std::string& name, const SocketCanOptions& o, const std::vector<IdFilter>* filters,
-                    unsigned& ifindex, int& rcvbuf, bool& forced, int& err, const char*& call) noexcept {
+                    bool fd_frames, unsigned& ifindex, int& rcvbuf, bool& forced, int& err, const char*& call) noexcept {
   const int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
     err = errno, call = "socket(PF_CAN, SOCK_RAW, CAN_RAW)";
@@ -136,7 +136,7 @@ int open_can_socket(const std::string& name, const SocketCanOptions& o, const st
     if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &mask, sizeof mask) < 0)
       return fail("setsockopt(CAN_RAW_ERR_FILTER)", errno);
   }
-  if (o.fd) {
+  if (fd_frames) {
     const int on = 1;
     if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof on) < 0)
       return fail("setsockopt(CAN_RAW_FD_FRAMES)", errno);
@@ -264,16 +264,29 @@ bool frame_from_datagram(const void* bytes, std::size_t size, Frame& f) noexcept
   return false;
 }
 
-void stamp_frame(const ReceiveMeta& meta, bool prefer_hardware, Frame& f, bool monotonic_only) noexcept {
-  if (monotonic_only) {
+bool BusClock::stamp(const ReceiveMeta& meta, Frame& f) noexcept {
+  if (mode_ == TimestampMode::none) {
     f.t_ns = monotonic_ns(), f.clock = ClockDomain::monotonic;
-  } else if (prefer_hardware && meta.has_hardware_stamp) {
-    f.t_ns = meta.hardware_ns, f.clock = ClockDomain::hardware;
-  } else if (meta.has_software_stamp) {
-    f.t_ns = meta.software_ns, f.clock = ClockDomain::kernel_software;
-  } else {
-    f.t_ns = realtime_ns(), f.clock = ClockDomain::realtime;
+    return false;
   }
+  if (mode_ == TimestampMode::prefer_hardware && domain_ == ClockDomain::none) {
+    domain_ = meta.has_hardware_stamp ? ClockDomain::hardware : ClockDomain::kernel_software;
+  }
+  // The software stamp, else now on the same clock (CLOCK_REALTIME).
+  const std::int64_t software = meta.has_software_stamp ? meta.software_ns : realtime_ns();
+  if (mode_ == TimestampMode::prefer_hardware && domain_ == ClockDomain::hardware) {
+    f.clock = ClockDomain::hardware;
+    if (meta.has_hardware_stamp) {
+      f.t_ns = meta.hardware_ns;
+      hardware_minus_software_ns_ = meta.hardware_ns - software;
+      return false;
+    }
+    f.t_ns = software + hardware_minus_software_ns_;
+    return true;
+  }
+  f.t_ns = software;
+  f.clock = meta.has_software_stamp ? ClockDomain::kernel_software : ClockDomain::realtime;
+  return false;
 }
 
 void sort_by_time(Frame* frames, std::size_t n) noexcept {
@@ -336,7 +349,10 @@ SocketCanReader::SocketCanReader(SocketCanOptions options) : SocketCanReader(std
   // The delegated constructor has finished, so if open_bus throws the destructor closes
   // whatever was opened so far.
   buses_.resize(options_.interfaces.size());
-  for (std::size_t i = 0; i < buses_.size(); ++i) buses_[i].name = options_.interfaces[i];
+  for (std::size_t i = 0; i < buses_.size(); ++i) {
+    buses_[i].name = options_.interfaces[i];
+    buses_[i].clock = BusClock(options_.timestamps);
+  }
   for (std::size_t i = 0; i < buses_.size(); ++i) open_bus(i);
 }
 
@@ -351,6 +367,7 @@ std::unique_ptr<SocketCanReader> SocketCanReader::adopt(std::vector<int> sockets
     Bus& bus = reader.buses_[i];
     bus.name = "adopted" + std::to_string(i);
     bus.adopted = true;
+    bus.clock = BusClock(reader.options_.timestamps);
     if (fcntl(sockets[i], F_GETFD) < 0) {
       throw SocketCanError(SocketCanErrorKind::invalid_option, bus.name, errno,
                            "adopted socket " + std::to_string(i) + ": fd " + std::to_string(sockets[i]) + " is not open");
@@ -392,7 +409,7 @@ void SocketCanReader::open_bus(std::size_t i) {
     throw SocketCanError(SocketCanErrorKind::invalid_option, bus.name, 0,
                          "CAN interface '" + bus.name + "': at most 512 receive filters, got " + std::to_string(filters->size()));
   }
-  bus.fd = open_can_socket(bus.name, options_, filters, bus.ifindex, bus.rcvbuf, bus.rcvbuf_forced, err, call);
+  bus.fd = open_can_socket(bus.name, options_, filters, fd_frames(i), bus.ifindex, bus.rcvbuf, bus.rcvbuf_forced, err, call);
   if (bus.fd < 0) {
     const auto kind = classify_errno(err);
     throw SocketCanError(kind, bus.name, err, describe(kind, bus.name, err, call));
@@ -442,7 +459,7 @@ bool SocketCanReader::try_reopen(std::size_t i) noexcept {
   int err = 0;
   const char* call = "";
   const auto* filters = i < options_.filters.size() ? &options_.filters[i] : nullptr;
-  const int fd = open_can_socket(bus.name, options_, filters, bus.ifindex, bus.rcvbuf, bus.rcvbuf_forced, err, call);
+  const int fd = open_can_socket(bus.name, options_, filters, fd_frames(i), bus.ifindex, bus.rcvbuf, bus.rcvbuf_forced, err, call);
   if (fd < 0) {
     bus.health.last_errno = err;
     return false;
@@ -465,8 +482,7 @@ bool SocketCanReader::try_reopen(std::size_t i) noexcept {
 std::size_t SocketCanReader::drain(std::size_t i, Frame* frames, std::size_t capacity) noexcept {
   Bus& bus = buses_[i];
   Buffers& b = *buffers_;
-  const bool prefer_hw = options_.timestamps == TimestampMode::prefer_hardware;
-  const bool monotonic_only = options_.timestamps == TimestampMode::none;
+  const bool fd_frames_on = fd_frames(i);
   std::size_t n = 0;
   while (n < capacity && bus.fd >= 0) {
     const unsigned want = static_cast<unsigned>(capacity - n < options_.batch ? capacity - n : options_.batch);
@@ -512,7 +528,8 @@ std::size_t SocketCanReader::drain(std::size_t i, Frame* frames, std::size_t cap
         ++bus.health.malformed;
         continue;
       }
-      stamp_frame(meta, prefer_hw, f, monotonic_only);
+      if (f.fd && !fd_frames_on) continue;  // an adopted socket: what the kernel would never deliver
+      if (bus.clock.stamp(meta, f)) ++bus.health.estimated_stamps;
       f.bus = static_cast<std::uint8_t>(i);
       f.local = (h.msg_flags & MSG_DONTROUTE) != 0;  // CAN_RAW: sent from this host
       if (f.kind == FrameKind::error) {

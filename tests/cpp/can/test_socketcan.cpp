@@ -136,10 +136,10 @@ TEST(ControlMessages, TimestampingAndDropCounterFromBytes) {
   EXPECT_EQ(meta.drop_counter, 17u);
 
   Frame f;
-  stamp_frame(meta, true, f);
+  BusClock(TimestampMode::prefer_hardware).stamp(meta, f);
   EXPECT_EQ(f.clock, ClockDomain::hardware);
   EXPECT_EQ(f.t_ns, 42000000005LL);
-  stamp_frame(meta, false, f);
+  BusClock(TimestampMode::software).stamp(meta, f);
   EXPECT_EQ(f.clock, ClockDomain::kernel_software);
   EXPECT_EQ(f.t_ns, 1700000000123456789LL);
 }
@@ -159,7 +159,7 @@ TEST(ControlMessages, SoftwareOnlyAndTruncated) {
   EXPECT_TRUE(meta.has_software_stamp);
   EXPECT_FALSE(meta.has_hardware_stamp);
   Frame f;
-  stamp_frame(meta, true, f);
+  BusClock(TimestampMode::prefer_hardware).stamp(meta, f);
   EXPECT_EQ(f.clock, ClockDomain::kernel_software);
   EXPECT_EQ(f.t_ns, 5000000006LL);
   // A cmsg too short for its type is ignored, not read past its end.
@@ -176,6 +176,7 @@ TEST(ReceiveLoop, SocketpairCarriesRawFramesOnTwoBuses) {
   ASSERT_GE(bus1.reader, 0);
   SocketCanOptions options;
   options.batch = 8;
+  options.fd = {false, true};
   auto reader = SocketCanReader::adopt({bus0.reader, bus1.reader}, options);
   ASSERT_EQ(reader->bus_count(), 2u);
 
@@ -435,13 +436,115 @@ TEST(ReceiveLoop, FramesWithoutKernelStampUseTheSoftwareStampsClock) {
   ReceiveMeta none;
   timespec before{}, after{};
   clock_gettime(CLOCK_REALTIME, &before);
-  stamp_frame(none, true, f);
+  BusClock hardware_preferred(TimestampMode::prefer_hardware);
+  EXPECT_FALSE(hardware_preferred.stamp(none, f));
   clock_gettime(CLOCK_REALTIME, &after);
   EXPECT_EQ(f.clock, ClockDomain::realtime);
   EXPECT_GE(f.t_ns, before.tv_sec * 1000000000LL + before.tv_nsec);
   EXPECT_LE(f.t_ns, after.tv_sec * 1000000000LL + after.tv_nsec);
-  stamp_frame(none, false, f, true);
+  BusClock monotonic(TimestampMode::none);
+  monotonic.stamp(none, f);
   EXPECT_EQ(f.clock, ClockDomain::monotonic);  // TimestampMode::none
+}
+
+ReceiveMeta stamps(std::int64_t software_ns, std::int64_t hardware_ns) {
+  ReceiveMeta m;
+  m.has_software_stamp = software_ns != 0, m.software_ns = software_ns;
+  m.has_hardware_stamp = hardware_ns != 0, m.hardware_ns = hardware_ns;
+  return m;
+}
+
+TEST(BusClock, AHardwareStampedBusStaysOnTheHardwareClock) {
+  // prefer_hardware used to take each frame's best stamp: a frame without a hardware stamp
+  // dropped into CLOCK_REALTIME in the middle of a raw-hardware-clock bus.
+  BusClock clock(TimestampMode::prefer_hardware);
+  Frame f;
+  EXPECT_FALSE(clock.stamp(stamps(5000, 1000), f));
+  EXPECT_EQ(f.t_ns, 1000);
+  EXPECT_EQ(f.clock, ClockDomain::hardware);
+  EXPECT_EQ(clock.domain(), ClockDomain::hardware);
+  // No hardware stamp: the software stamp moved by the last hardware − software offset.
+  EXPECT_TRUE(clock.stamp(stamps(6000, 0), f));
+  EXPECT_EQ(f.t_ns, 6000 + (1000 - 5000));
+  EXPECT_EQ(f.clock, ClockDomain::hardware);
+  EXPECT_FALSE(clock.stamp(stamps(7000, 3100), f));  // the offset follows the clocks' drift
+  EXPECT_TRUE(clock.stamp(stamps(8000, 0), f));
+  EXPECT_EQ(f.t_ns, 8000 + (3100 - 7000));
+  EXPECT_EQ(f.clock, ClockDomain::hardware);
+}
+
+TEST(BusClock, ABusWhoseFirstFrameHasNoHardwareStampStaysOnTheSoftwareClock) {
+  BusClock clock(TimestampMode::prefer_hardware);
+  Frame f;
+  clock.stamp(stamps(5000, 0), f);
+  EXPECT_EQ(f.clock, ClockDomain::kernel_software);
+  EXPECT_EQ(clock.domain(), ClockDomain::kernel_software);
+  EXPECT_FALSE(clock.stamp(stamps(6000, 1000), f));  // a hardware stamp that appears later is ignored
+  EXPECT_EQ(f.t_ns, 6000);
+  EXPECT_EQ(f.clock, ClockDomain::kernel_software);
+  BusClock software(TimestampMode::software);
+  software.stamp(stamps(5000, 1000), f);
+  EXPECT_EQ(f.t_ns, 5000);
+  EXPECT_EQ(f.clock, ClockDomain::kernel_software);
+}
+
+TEST(ReceiveLoop, ASoftwareStampedBusKeepsCLOCK_REALTIMEWhenStampsStop) {
+  // Through the seam: AF_UNIX gives SO_TIMESTAMPNS software stamps (never SO_TIMESTAMPING
+  // nor hardware stamps, see docs/can.md), so a bus whose stamps stop stays on CLOCK_REALTIME.
+  Pair bus;
+  const int on = 1, off = 0;
+  ASSERT_EQ(setsockopt(bus.reader, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on), 0);
+  auto reader = SocketCanReader::adopt({bus.reader}, {});
+  Frame frames[4];
+  PollStatus status;
+  timespec before{}, after{};
+  clock_gettime(CLOCK_REALTIME, &before);
+  bus.send(classic(0x100, {1}));
+  ASSERT_EQ(reader->poll(frames, 4, 500, status), 1u);
+  EXPECT_EQ(frames[0].clock, ClockDomain::kernel_software);
+  ASSERT_EQ(setsockopt(bus.reader, SOL_SOCKET, SO_TIMESTAMPNS, &off, sizeof off), 0);
+  bus.send(classic(0x100, {2}));
+  ASSERT_EQ(reader->poll(frames + 1, 3, 500, status), 1u);
+  clock_gettime(CLOCK_REALTIME, &after);
+  EXPECT_EQ(frames[1].clock, ClockDomain::realtime);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_GE(frames[k].t_ns, before.tv_sec * 1000000000LL + before.tv_nsec) << k;
+    EXPECT_LE(frames[k].t_ns, after.tv_sec * 1000000000LL + after.tv_nsec) << k;
+  }
+  EXPECT_LE(frames[0].t_ns, frames[1].t_ns);
+  EXPECT_EQ(reader->health(0).estimated_stamps, 0u);
+}
+
+TEST(ReceiveLoop, CanFdFramesArriveOnlyOnBusesWithFd) {
+  Pair fd_bus, classic_bus;
+  SocketCanOptions options;
+  options.fd = {true};  // bus 1: missing = classic only
+  auto reader = SocketCanReader::adopt({fd_bus.reader, classic_bus.reader}, options);
+  canfd_frame fd{};
+  fd.can_id = 0x123;
+  fd.len = 12;
+  fd.data[11] = 0x5A;
+  fd_bus.send(fd);
+  classic_bus.send(fd);
+  classic_bus.send(classic(0x124, {7}));
+  Frame frames[8];
+  PollStatus status;
+  std::size_t n = 0;
+  for (int tries = 0; tries < 10 && n < 2; ++tries) n += reader->poll(frames + n, 8 - n, 100, status);
+  ASSERT_EQ(n, 2u);
+  EXPECT_EQ(reader->poll(frames + n, 8 - n, 50, status), 0u);
+  int fd_seen = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (frames[k].fd) {
+      ++fd_seen;
+      EXPECT_EQ(frames[k].bus, 0);
+      EXPECT_EQ(frames[k].data[11], 0x5A);
+    } else {
+      EXPECT_EQ(frames[k].bus, 1);
+      EXPECT_EQ(frames[k].id, 0x124u);
+    }
+  }
+  EXPECT_EQ(fd_seen, 1);
 }
 
 TEST(ReceiveLoop, BatchesAreMergedByTimeStamp) {

@@ -33,6 +33,7 @@ struct BusHealth {
   std::uint64_t malformed = 0;       // datagrams of an unexpected size, log lines that did not parse
   std::uint64_t link_losses = 0;     // times the link went down or away
   std::uint64_t rebinds = 0;         // successful re-opens after a loss
+  std::uint64_t estimated_stamps = 0;  // hardware-stamped bus, frame without a hardware stamp (BusClock)
   int last_errno = 0;
   std::int64_t last_frame_ns = 0;    // stamp of the last frame (its own clock)
   BusStateModel bus_state;

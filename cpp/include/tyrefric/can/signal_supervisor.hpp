@@ -39,6 +39,7 @@ inline constexpr std::uint16_t kernel_drop = 0x0010;       // frames dropped on 
 inline constexpr std::uint16_t bus_off = 0x0020;           // bus was off recently
 inline constexpr std::uint16_t invalid = 0x0040;           // the source says invalid (amplifier reset, node lost, ...)
 inline constexpr std::uint16_t never_received = 0x0080;
+inline constexpr std::uint16_t link_down = 0x0100;         // the bus' interface is down or gone (live)
 }  // namespace quality
 
 struct BusConfig {
@@ -115,6 +116,7 @@ struct SupervisorCounters {
   std::uint64_t counter_gaps = 0;
   std::uint64_t checksum_failures = 0;
   std::uint64_t time_reversals = 0;    // a frame older than the previous one on its bus
+  std::uint64_t local_frames = 0;      // sent by this host (Frame::local): never decoded as inputs
 };
 
 class SignalSupervisor {
@@ -123,7 +125,16 @@ class SignalSupervisor {
   ~SignalSupervisor();
 
   // Feed one received frame (frame.bus = index into config.buses). noexcept, no allocation.
+  // A frame this host sent (Frame::local: our own SYNC, estimates sent on an input bus) is
+  // not another node's data: it is counted and never decoded; only the tie-rod channel
+  // takes our own SYNC's stamp (the bus' time of the SYNC that latches the next PDO).
   void on_frame(const Frame& frame) noexcept;
+  // The live reader's link state of `bus` (BusHealth::link). While it is not up, the
+  // bus' inputs carry quality::link_down; when it comes back up, the bus was restarted
+  // outside the error-frame protocol (ip link set down/up, a re-created interface), so its
+  // bus-state model restarts (BusStateModel::restart) and the inputs recover like after
+  // any fault (recovery_frames good frames).
+  void on_link(std::size_t bus, LinkState link, std::int64_t now_ns) noexcept;
   // `dropped` frames were lost on `bus` (SO_RXQ_OVFL delta or a DROPCOUNT line).
   void on_kernel_drops(std::size_t bus, std::uint64_t dropped, std::int64_t now_ns) noexcept;
   // CANopen master duties (NMT/SYNC) due now; see TieRodChannel::tick.

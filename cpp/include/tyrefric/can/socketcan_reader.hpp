@@ -64,7 +64,7 @@ enum class TimestampMode : std::uint8_t {
 struct SocketCanOptions {
   std::vector<std::string> interfaces;           // bus i = interfaces[i]
   std::vector<std::vector<IdFilter>> filters;    // per interface; empty (or missing) = all ids
-  bool fd = false;                               // accept CAN FD frames (CAN_RAW_FD_FRAMES)
+  std::vector<bool> fd;                          // per interface: accept CAN FD frames (CAN_RAW_FD_FRAMES); missing = no
   bool error_frames = true;                      // CAN_RAW_ERR_FILTER = all error classes
   int receive_buffer_bytes = 1 << 20;            // SO_RCVBUFFORCE, else SO_RCVBUF
   TimestampMode timestamps = TimestampMode::prefer_hardware;
@@ -90,11 +90,27 @@ ReceiveMeta parse_control_messages(const msghdr& message) noexcept;
 // canfd_frame, 72 bytes) into a Frame. False for any other size or an invalid length.
 bool frame_from_datagram(const void* bytes, std::size_t size, Frame& frame) noexcept;
 
-// Stamps `frame` from `meta`: hardware if present and preferred, else the kernel's software
-// stamp, else CLOCK_REALTIME now (the software stamps' epoch, so one bus never mixes
-// CLOCK_MONOTONIC into CLOCK_REALTIME); `monotonic_only` (TimestampMode::none) always takes
-// CLOCK_MONOTONIC now.
-void stamp_frame(const ReceiveMeta& meta, bool prefer_hardware, Frame& frame, bool monotonic_only = false) noexcept;
+// One bus' time stamps, in one clock for the whole run (docs/can.md "Time stamps"):
+// - none: CLOCK_MONOTONIC at receipt, always;
+// - software: the kernel's software stamp, else CLOCK_REALTIME now (the same clock);
+// - prefer_hardware: the bus' first frame decides. With a hardware stamp the bus is a
+//   hardware bus: a later frame without one gets its software stamp (else CLOCK_REALTIME
+//   now) moved by the hardware − software offset of the last frame that had both, keeps
+//   ClockDomain::hardware and counts as estimated. Without one it is a software bus for
+//   the rest of the run: hardware stamps that appear later are ignored.
+class BusClock {
+ public:
+  explicit BusClock(TimestampMode mode = TimestampMode::prefer_hardware) noexcept : mode_(mode) {}
+  // Stamps `frame` (t_ns, clock); true if the stamp is an estimate (see above). noexcept.
+  bool stamp(const ReceiveMeta& meta, Frame& frame) noexcept;
+  // The bus' clock: none before its first frame under prefer_hardware.
+  ClockDomain domain() const noexcept { return domain_; }
+
+ private:
+  TimestampMode mode_;
+  ClockDomain domain_ = ClockDomain::none;
+  std::int64_t hardware_minus_software_ns_ = 0;
+};
 
 // Orders frames[0..n) by t_ns, keeping the order of equal stamps (a poll() batch drains one
 // bus after another; this merges them). Insertion sort: noexcept, no allocation, linear on
@@ -110,7 +126,8 @@ class SocketCanReader final : public FrameSource {
 
   // Test/integration seam: the same receive loop over already-open datagram sockets
   // (e.g. socketpair(AF_UNIX, SOCK_SEQPACKET) carrying raw frame structs). The reader
-  // takes ownership; nothing is configured on them and they are never rebound.
+  // takes ownership; nothing is configured on them and they are never rebound. As the kernel
+  // does without CAN_RAW_FD_FRAMES, a CAN FD datagram on a bus without `fd` is not delivered.
   static std::unique_ptr<SocketCanReader> adopt(std::vector<int> sockets, SocketCanOptions options);
 
   std::size_t poll(Frame* frames, std::size_t capacity, int timeout_ms, PollStatus& status) noexcept override;
@@ -132,6 +149,7 @@ class SocketCanReader final : public FrameSource {
     int rcvbuf = 0;
     bool rcvbuf_forced = false;
     std::int64_t next_rebind_ns = 0;
+    BusClock clock;  // kept across rebinds: one clock per bus for the reader's lifetime
   };
   struct Buffers;
 
@@ -140,6 +158,7 @@ class SocketCanReader final : public FrameSource {
   bool try_reopen(std::size_t index) noexcept;    // after a loss
   void lose(std::size_t index, int error_number) noexcept;
   std::size_t drain(std::size_t index, Frame* frames, std::size_t capacity) noexcept;
+  bool fd_frames(std::size_t index) const noexcept { return index < options_.fd.size() && options_.fd[index]; }
 
   SocketCanOptions options_;
   std::vector<Bus> buses_;

@@ -63,6 +63,8 @@ class CanEstimatorPipeline {
   }
   // Frames lost on a bus (SO_RXQ_OVFL delta, DROPCOUNT line).
   void on_kernel_drops(std::size_t bus, std::uint64_t dropped, std::int64_t now_ns) noexcept;
+  // The live reader's link state of a bus (see SignalSupervisor::on_link).
+  void on_link(std::size_t bus, can::LinkState link, std::int64_t now_ns) noexcept { supervisor_.on_link(bus, link, now_ns); }
 
   can::SignalSupervisor& supervisor() noexcept { return supervisor_; }
   const can::SignalSupervisor& supervisor() const noexcept { return supervisor_; }
