@@ -515,6 +515,30 @@ TEST(ReceiveLoop, ASoftwareStampedBusKeepsCLOCK_REALTIMEWhenStampsStop) {
   EXPECT_EQ(reader->health(0).estimated_stamps, 0u);
 }
 
+TEST(ReceiveLoop, APollOverTwoBusesIsInTimeOrder) {
+  // drain() takes one bus after another: bus 0's frames at t1 and t3 came before bus 1's at
+  // t2. AF_UNIX stamps a datagram when it is sent (SO_TIMESTAMPNS), so the seam shows it.
+  Pair bus0, bus1;
+  const int on = 1;
+  ASSERT_EQ(setsockopt(bus0.reader, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on), 0);
+  ASSERT_EQ(setsockopt(bus1.reader, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on), 0);
+  auto reader = SocketCanReader::adopt({bus0.reader, bus1.reader}, {});
+  const timespec pause{0, 200000};
+  bus0.send(classic(0x001, {}));
+  nanosleep(&pause, nullptr);
+  bus1.send(classic(0x002, {}));
+  nanosleep(&pause, nullptr);
+  bus0.send(classic(0x003, {}));
+  Frame frames[8];
+  PollStatus status;
+  const std::size_t n = reader->poll(frames, 8, 100, status);  // both buses are ready: one poll
+  ASSERT_EQ(n, 3u);
+  for (std::size_t k = 0; k < n; ++k) {
+    EXPECT_EQ(frames[k].clock, ClockDomain::kernel_software);
+    EXPECT_EQ(frames[k].id, k + 1) << "bus " << int(frames[k].bus);
+  }
+}
+
 TEST(ReceiveLoop, CanFdFramesArriveOnlyOnBusesWithFd) {
   Pair fd_bus, classic_bus;
   SocketCanOptions options;
