@@ -29,6 +29,8 @@
 #include "tyrefric/estimator/schema.hpp"
 #include "tyrefric/pipeline/live_loop.hpp"
 
+#include "allocation_counter.hpp"  // the counting operator new (tests/cpp/support/)
+
 using namespace tyrefric;
 namespace hml = tyrefric::testing;
 
@@ -314,4 +316,45 @@ TEST(LiveLoop, OurOwnFramesAreNotDecodedAsOthersButOurSyncTimesThePdo) {
   ASSERT_NE(channel, nullptr);
   EXPECT_EQ(channel->latest().t_ns, t0 + 100000);  // the SYNC's stamp, not the PDO's
   EXPECT_EQ(channel->latest().flags[0] & can::tie_rod_flag::no_sync, 0);
+}
+
+TEST(LiveLoop, NoAllocationInTheLoopOverTheSeam) {
+  // poll (recvmmsg, stamps, merge), decode, supervise, link change, ticks, master frames.
+  Harness h;
+  h.sent.reserve(4096);
+  std::vector<int> readers, writers;
+  for (std::size_t b = 0; b < h.cfg.can->buses.size(); ++b) {
+    int sv[2];
+    ASSERT_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
+    readers.push_back(sv[0]), writers.push_back(sv[1]);
+  }
+  auto reader = can::SocketCanReader::adopt(readers, {});
+  pipeline::LiveLoop loop(*reader, h.pipe);
+  std::vector<can_frame> raw;
+  std::vector<std::size_t> raw_bus;
+  for (const auto& f : handmade_frames(h.pipe.supervisor(), 0.05)) {
+    can_frame r{};
+    r.can_id = f.id;
+    r.len = f.length;
+    std::memcpy(r.data, f.data.data(), f.length);
+    raw.push_back(r), raw_bus.push_back(f.bus);
+  }
+  const std::int64_t start = realtime_ns();
+  h.now = start;
+  h.step(loop, *reader);  // start-up
+  const long before = tyrefric::testing::allocation_count();
+  for (std::size_t k = 0; k < raw.size(); ++k) {
+    ASSERT_EQ(::send(writers[raw_bus[k]], &raw[k], sizeof raw[k], 0), static_cast<ssize_t>(sizeof raw[k]));
+    if (k % 16 == 15) h.now += kMs, h.step(loop, *reader);
+  }
+  close(writers[h.bus("can1")]);  // a link lost in the loop
+  for (int k = 0; k < 20; ++k) h.now += kMs, h.step(loop, *reader);
+  const long during = tyrefric::testing::allocation_count() - before;
+  EXPECT_EQ(during, 0) << "heap allocations in the live loop";
+  EXPECT_EQ(reader->health(h.bus("can1")).link, can::LinkState::gone);
+  EXPECT_GE(h.last.estimates, 5u);  // about 30 ms of a 200 Hz grid
+  EXPECT_FALSE(h.sent.empty()) << "the CANopen master's NMT/SYNC frames";
+  for (std::size_t b = 0; b < writers.size(); ++b) {
+    if (b != h.bus("can1")) close(writers[b]);
+  }
 }
