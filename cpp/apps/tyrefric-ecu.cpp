@@ -8,8 +8,9 @@
 // also as CAN frames of the output DBC (and/or --tx-log FILE as a candump log). SIGINT and
 // SIGTERM stop the loop; a summary goes to stderr. --output and --tx-log are written to a
 // temporary file beside the target and renamed over it when the run ends (a replay's end,
-// a live run's SIGINT/SIGTERM), so the target is never a partial file. Everything is set up before the loop;
-// the loop itself (poll/read, decode, supervise, estimate, write) allocates nothing.
+// a live run's SIGINT/SIGTERM), so the target is never a partial file. Everything is set up
+// before the loop; the loop itself (poll/read, decode, supervise, estimate, write) allocates
+// nothing.
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <linux/can.h>
