@@ -225,14 +225,23 @@ def vw_log(tmp_path_factory):
     return config, df, pd.DataFrame(decoded), path
 
 
-def test_replay_from_vw_pq_frames_equals_estimator_run(vw_log) -> None:
+def test_replay_from_vw_pq_frames_equals_estimator_run(vw_log, tmp_path) -> None:
     config, df, quantised, path = vw_log
-    out = tyrefric.replay(path, CONFIG)
+    # The thesis' load split keeps each row's Fy (and so Mz, mu) free of the estimator's history:
+    # the replay's first rows, before every signal has arrived, cannot then leak into the rows
+    # compared (the slip-angle split uses the wheel's own fused mu once it is valid).
+    from tyrefric.config import read_document, to_toml
+
+    document = read_document(CONFIG)
+    document["estimator"]["lateral_force_split"] = "load"
+    stateless = tmp_path / "vw_pq_load_split.toml"
+    stateless.write_text(to_toml(document), encoding="utf-8")
+    out = tyrefric.replay(path, stateless)
     assert len(out) == len(df)
     stats = out.attrs["stats"]
     assert stats["checksum_failures"] == 0 and stats["counter_gaps"] == 0 and stats["decode_errors"] == 0
     assert (out["stale_signals"].iloc[SETTLED:] == 0).all()
-    ref = tyrefric.Estimator(config).run(quantised.iloc[SETTLED:].reset_index(drop=True))
+    ref = tyrefric.Estimator(tyrefric.load_config(stateless)).run(quantised.iloc[SETTLED:].reset_index(drop=True))
     got = out.iloc[SETTLED:].reset_index(drop=True)
     for column in ("steering_angle", "fy_fl", "fy_fr", "fz_fl", "fz_fr", "mz_tyre_fl", "mz_tyre_fr",
                    "mu_potential_mz_fl", "mu_potential_mz_fr", "vx", "vy"):

@@ -250,7 +250,8 @@ FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
   monitors::WheelFrictionSample lr[2];
   for (int i = 0; i < 2; ++i) {
     const WheelInversionResult& inv = stage[i].inversion;
-    lr[i].valid = inv.observable && (stage[i].flags & blocking_flags_) == 0;
+    lr[i].valid = inv.observable && (stage[i].flags & blocking_flags_) == 0 &&
+                  inv.mu_potential_std <= config_.estimator.monitors.left_right.max_sample_std;
     lr[i].mu_potential = inv.mu_potential;
     lr[i].fy = i == 0 ? fy.left : fy.right;
     lr[i].mz = stage[i].moments.tyre;

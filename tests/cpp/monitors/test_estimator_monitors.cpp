@@ -5,6 +5,8 @@
 // sample as real ones do.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <string>
 
@@ -215,6 +217,7 @@ TEST(EstimatorMonitors, LeftRightInconsistencyBlocksOnlyWhereConfigured) {
   auto run = [](bool blocks) {
     EstimatorConfig c = config();
     c.estimator.monitors.left_right.inconsistent_blocks = blocks;
+    c.estimator.monitors.left_right.max_sample_std = 10.0;  // every sample is evidence: the mechanism alone
     FrictionEstimator est(c);
     FrictionState st;
     for (int k = 0; k < 300; ++k) st = est.step(cornering(k, 1.0, 0.6));
@@ -230,4 +233,21 @@ TEST(EstimatorMonitors, LeftRightInconsistencyBlocksOnlyWhereConfigured) {
   EXPECT_FALSE(has(blocked.fr.flags, Flag::measurement_accepted));
   EXPECT_FALSE(valid(blocked.fl));
   EXPECT_FALSE(valid(blocked.fr));
+}
+
+TEST(EstimatorMonitors, LeftRightIgnoresSamplesWhoseOwnSigmaIsLarge) {
+  // The same disagreement, but the mu 1.0 wheel's per-sample sigma is above max_sample_std: an
+  // ill-conditioned sample is no left/right evidence, so nothing is flagged (with every sample as
+  // evidence, the test above flags it).
+  EstimatorConfig c = config();
+  FrictionEstimator est(c);
+  FrictionState st;
+  double largest_std = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    st = est.step(cornering(k, 1.0, 0.6));
+    if (k > 100) largest_std = std::max(largest_std, st.fl.mu_potential_sample_std);
+  }
+  ASSERT_GT(largest_std, c.estimator.monitors.left_right.max_sample_std);
+  EXPECT_FALSE(has(st.fl.flags, Flag::left_right_inconsistent));
+  EXPECT_FALSE(has(st.fl.flags, Flag::mu_split));
 }

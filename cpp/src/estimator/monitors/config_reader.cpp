@@ -72,6 +72,7 @@ void read_wheel_load(TableReader r, WheelLoadPlausibilityConfig& c) {
 void read_left_right(TableReader r, LeftRightConsistencyConfig& c) {
   c.enabled = r.boolean_or("enabled", c.enabled);
   c.disagreement_threshold = r.number_in_or("disagreement_threshold", 0.0, 10.0, c.disagreement_threshold);
+  c.max_sample_std = r.number_in_or("max_sample_std", 0.001, 10.0, c.max_sample_std);
   c.filter_time_constant_s = r.positive_or("filter_time_constant_s", c.filter_time_constant_s);
   c.max_estimate_age_s = r.positive_or("max_estimate_age_s", c.max_estimate_age_s);
   c.persistence_s = r.positive_or("persistence_s", c.persistence_s);

@@ -56,6 +56,10 @@ struct WheelLoadPlausibilityConfig {
 struct LeftRightConsistencyConfig {
   bool enabled = true;
   double disagreement_threshold = 0.2;         // |mu_fl - mu_fr| above this is a disagreement [-]
+  // A per-sample mu whose own sigma exceeds this is no left/right evidence: at low and middle
+  // utilisation the inversion is ill-conditioned (sample sigma 0.1-0.5), and filtering such
+  // samples made the flag fire on 90-100 % of homogeneous drives, i.e. it carried no information.
+  double max_sample_std = 0.1;                  // [-]
   double filter_time_constant_s = 0.3;         // low-pass of each wheel's per-sample mu [s]
   double max_estimate_age_s = 1.0;             // a wheel's filtered mu counts only this long after its last valid sample [s]
   double persistence_s = 0.5;                  // [s]
