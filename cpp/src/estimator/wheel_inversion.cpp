@@ -5,6 +5,10 @@
 #include "tyrefric/estimator/flags.hpp"
 
 namespace tyrefric::estimator {
+namespace {
+constexpr double kUpperSigmas = 2.0;  // how much longer a trail the upper end of a sample's mu allows
+constexpr double kUnboundedStdFraction = 0.5;  // sigma of a sample whose upper end is unbounded, of its mu [-]
+}  // namespace
 
 WheelInversion::WheelInversion(const EstimatorConfig& config)
     : adhesion_min_(config.estimator.adhesion_min), adhesion_max_(config.estimator.adhesion_max),
@@ -45,6 +49,21 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
     // and the only valid one in full sliding (docs/method.md 6).
     out.mu_potential = b.mu_potential_fy;
     out.mu_potential_std = b.mu_potential_std;
+    // The linearised sigma is blind to the curvature near full adhesion, where the trail is
+    // almost flat in u: a trail 2 sigma longer may already mean "no sliding at all", i.e. mu
+    // unbounded above. Such a sample carries little weight (sigma half its value; its lower bound
+    // still counts through mu_potential_lower); otherwise sigma is at least half the distance to
+    // that upper end
+    // (docs/method.md 6, measured: after a low-to-high change, samples at u 0.28 gave 0.45 +- 0.13
+    // on a true 0.97).
+    const double mz_longer = mz + std::copysign(kUpperSigmas * sigma.mz, mz);
+    const tyre::InversionResult up = characteristic_.invert(fy, mz_longer, fz, half_length, 0.0, sigma, limits);
+    const bool bounded = up.regime == tyre::InversionRegime::partial_sliding ||
+                         up.regime == tyre::InversionRegime::full_sliding;
+    const double upper_std = bounded && std::isfinite(up.mu_potential_fy)
+                                 ? (up.mu_potential_fy - b.mu_potential_fy) / kUpperSigmas
+                                 : kUnboundedStdFraction * b.mu_potential_fy;
+    out.mu_potential_std = std::fmax(out.mu_potential_std, upper_std);
     // The same Jacobian with only the model errors: the part of sigma that is the same on the next
     // sample (a wrong split or trail stays wrong), which the fusion keeps as a floor.
     const double model_fy = model_error_.lateral_force_relative * std::fabs(fy);
