@@ -1,31 +1,52 @@
-"""Estimator benchmark: C++ step() median time per sample, and Estimator.run over 1 M samples
-against a straightforward NumPy implementation of the same equations, printed as ratios in
-one run. The NumPy version is vectorised wherever the equations allow; the two recursive
-parts (yaw-acceleration low-pass, per-wheel Kalman fusion) are plain Python loops, as anyone
-would first write them. It also cross-checks that both give the same numbers.
+"""Estimator benchmark on a simulated drive, every figure against a named baseline in one run.
 
-    python benchmarks/estimator_bench.py [--samples 1000000]
+The input is a drive of ``tyrefric.sim`` (default ``steady_high_mu``, 200 Hz) repeated end to
+end up to ``--samples`` rows (time continues at the same step, so the filters see one long
+record). Printed:
 
-Needs the C++ build (build/cpp from scripts/test.sh, or it configures build/bench itself).
+- C++ ``FrictionEstimator::step()`` per sample over the same rows, p50 / p90 / p99.9
+  (``benchmarks/estimator_step_bench``, each step timed on its own);
+- ``Estimator.run`` per sample (C++ loop called from Python, DataFrame in and out);
+- a NumPy implementation of the same equations (docs/method.md 2-6, the bundled car's
+  configuration: slip-angle split, vertical-load moment, brush inversion with model error,
+  fusion with its bounds and validity), vectorised wherever the equations allow; the
+  recursive part (yaw-acceleration low-pass; the per-sample split -> inversion -> fusion, since
+  the split feeds back each wheel's fused estimate) is a plain Python loop, as anyone would
+  first write it;
+- a per-row ``Estimator.step`` loop over the first ``--step-rows`` rows.
+
+It checks that the NumPy implementation and the C++ give the same numbers on every row
+(``agreement``, with the tolerance printed). The NumPy version has no plausibility monitors
+(docs/monitors.md): the C++ runs them (they cost it time) and the check fails if one of them
+changes a result, so the drive must be one where they stay quiet.
+
+    python benchmarks/estimator_bench.py [--samples 1000000] [--scenario steady_high_mu]
+
+Needs the C++ build (build/cpp, or it configures build/bench itself). Runs in about a minute.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import pathlib
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
 import pandas as pd
 
 import tyrefric
-from tyrefric import brush, geometry, vehicle
+from tyrefric import sim
+from tyrefric.config import config_from_mapping, read_document, to_toml
+from tyrefric.estimator import INPUT_COLUMNS, Flag
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
+TOLERANCE = 1e-9  # max |C++ - NumPy| of every compared column (double round-off through the chain)
 
 
 def cpp_bench_binary() -> pathlib.Path:
@@ -40,37 +61,28 @@ def cpp_bench_binary() -> pathlib.Path:
     return build / "benchmarks" / "estimator_step_bench"
 
 
-def samples(config, n: int, seed: int = 1) -> pd.DataFrame:
-    """A steady 12 m/s, R 40 m corner at mu 0.8 with sensor noise (every sample observable)."""
-    d = config.to_dict()
-    p = d["vehicle"]
-    vx, radius, mu, c_alpha = 12.0, 40.0, 0.8, 70000.0
-    r = vx / radius
-    ay = vx * r
-    delta = p["wheelbase"] / radius
-    loads = vehicle.load_transfer_wheel_loads(config, ay)
-    fz = np.array([loads["fz_fl"], loads["fz_fr"]])
-    fy = p["mass"] * ay * p["cg_to_rear_axle"] / (p["wheelbase"] * math.cos(delta)) * fz / fz.sum()
-    a = vehicle.half_contact_length(config, fz)["half_length"]
-    lam = np.cbrt(1.0 - fy / (mu * fz))
-    tyre = brush.forward(mu, fz, a, np.arctan((1.0 - lam) * 3.0 * mu * fz / c_alpha), c_alpha)
-    arm = vehicle.arm_angle_from_wheel_load(config, fz)
-    force = [float(geometry.tie_rod_force(config, s, fy[i], tyre.mz[i], fz[i], delta, arm[i]))
-             for i, s in enumerate(("fl", "fr"))]
-    sensor = vehicle.sensor_velocity(config, vx, 0.0, r)
-    rng = np.random.default_rng(seed)
-    return pd.DataFrame({
-        "t": np.arange(n) * 0.001,
-        "steering_wheel_angle": np.full(n, delta * d["steering"]["ratio"]),
-        "ay": ay + 0.01 * rng.standard_normal(n),
-        "yaw_rate": np.full(n, r),
-        "vx_sensor": np.full(n, float(sensor["vx_sensor"])),
-        "vy_sensor": np.full(n, float(sensor["vy_sensor"])),
-        "tie_rod_force_fl": force[0] + 5.0 * rng.standard_normal(n),
-        "tie_rod_force_fr": force[1] + 5.0 * rng.standard_normal(n),
-        "arm_angle_fl": np.full(n, float(arm[0])),
-        "arm_angle_fr": np.full(n, float(arm[1])),
-    })
+# Both watch the inputs' continuity, which the seams of the repeated drive break (a jump of every
+# signal, dvy/dt against ay): off for the comparison, on in the bundled-config step timing.
+SEAM_MONITORS = ("input_health", "kinematics")
+
+
+def benchmark_document() -> dict:
+    doc = read_document()
+    for name in SEAM_MONITORS:
+        doc["estimator"]["monitors"][name]["enabled"] = False
+    return doc
+
+
+def drive(scenario: str, n: int) -> pd.DataFrame:
+    """The scenario's sensor DataFrame repeated to n rows, time continuing at the output step."""
+    one = sim.simulate(scenario, frames=False).sensors
+    dt = float(np.median(np.diff(one["t"].to_numpy())))
+    span = float(one["t"].iloc[-1] - one["t"].iloc[0]) + dt
+    reps = -(-n // len(one))
+    df = pd.concat([one] * reps, ignore_index=True).iloc[:n].copy()
+    df["t"] = one["t"].iloc[0] + np.arange(n) * dt
+    assert reps == 1 or abs(span - len(one) * dt) < 1e-9 * span
+    return df
 
 
 # ---- the same equations in NumPy (docs/method.md 2-6) ------------------------------------------
@@ -85,7 +97,9 @@ def _rotate(axis, angle, v):
     return v * c + np.cross(axis, v) * s + axis * np.sum(axis * v, axis=1, keepdims=True) * (1 - c)
 
 
-def numpy_corner(points, side, arm_angle, steer, tie_rod_force, fy, fz):
+def numpy_corner(points, arm_angle, steer, reset=None):
+    """Per unit tie-rod force and per unit Fy / Fz: (lever arm, caster arm, vertical arm, e_z)
+    about the steering axis (docs/method.md 3), and the reset moment of the vertical load."""
     P = {k: np.asarray(v, float) for k, v in points.items()}
     n = arm_angle.size
     pivot = _unit(P["control_arm_front_bush"] - P["control_arm_rear_bush"])
@@ -112,37 +126,60 @@ def numpy_corner(points, side, arm_angle, steer, tie_rod_force, fy, fz):
     ry = np.where(np.abs(ya - r0[1]) <= np.abs(yb - r0[1]), ya, yb)
     rack = np.column_stack([np.full(n, r0[0]), ry, np.full(n, r0[2])])
     u = (s - rack) / length
-    lever = np.sum(e * np.cross(s - a2, -u), axis=1)
-    total = tie_rod_force * lever
-    caster = np.sum(e * np.cross(c - a2, np.column_stack([np.zeros(n), fy, np.zeros(n)])), axis=1)
-    mz = (total - caster) / e[:, 2]
-    caster_angle = np.arctan2(-e[:, 0], e[:, 2])
-    return mz, total, caster, caster_angle
+    lever = np.sum(e * np.cross(s - a2, u), axis=1)  # the moment the tie rod supports per newton
+    arm_c = c - a2
+    caster = np.sum(e * np.cross(arm_c, np.array([0.0, 1.0, 0.0])), axis=1)
+    vertical = np.sum(e * np.cross(arm_c, np.array([0.0, 0.0, 1.0])), axis=1)
+    return lever, caster, vertical, e[:, 2]
 
 
-def numpy_inversion(fy, mz, fz, a, tuning):
-    sd = tuning["input_std"]
-    mu_used = np.abs(fy) / fz
-    with np.errstate(divide="ignore", invalid="ignore"):
-        trail = -mz / fy
-        rho = np.clip(trail / a, 0.0, 1.0 / 3.0)
-        lam = np.minimum(1.0, np.cbrt(3.0 * rho))
-        for _ in range(60):  # Newton on l^3 - rho (1 + l + l^2) = 0
-            p = lam**3 - rho * (1 + lam + lam**2)
-            dp = 3 * lam**2 - rho * (1 + 2 * lam)
-            lam = np.clip(np.where(dp > 0, lam - p / dp, lam), 0.0, 1.0)
-        mu_fy = np.abs(fy) / (fz * (1 - lam**3))
-        kk = 3 * (1 + lam + lam**2) / ((1 - lam) * (3 + 2 * lam + lam**2))
-        k_rho = 3 * lam**3 / ((1 - lam) * (3 + 2 * lam + lam**2))
-        rel = np.sqrt(((1 - k_rho) / fy * sd["lateral_force"]) ** 2 + (kk / (fy * a) * sd["aligning_moment"]) ** 2
-                      + (sd["wheel_load"] / fz) ** 2 + (k_rho / a * sd["half_length"]) ** 2)
-        sigma = mu_fy * rel
-        sliding = lam < tuning["adhesion_min"]
-        mu = np.where(sliding, mu_used, mu_fy)
-        sigma = np.where(sliding, mu_used * np.hypot(sd["lateral_force"] / fy, sd["wheel_load"] / fz), sigma)
-    ok = ((np.abs(fy) >= tuning["min_lateral_force"]) & (trail >= 0) & (trail / a <= 1 / 3)
-          & (lam <= tuning["adhesion_max"]) & (mu_used >= tuning["min_mu_used"]) & np.isfinite(sigma))
-    return np.where(ok, mu, 0.0), np.where(ok, sigma, 0.0), ok, lam
+def numpy_inversion(fy, mz, fz, a, t):
+    """Brush inversion of one sample (docs/method.md 6) with the model error in sigma.
+
+    Returns (adhesion fraction, mu_potential_fy output, mu if observable else None, sigma, model
+    sigma, mu_used, sigma of mu_used, trail sign inconsistent)."""
+    sd, me = t["input_std"], t["model_error"]
+    sig_fy = math.hypot(sd["lateral_force"], me["lateral_force_relative"] * abs(fy))
+    sig_mz = math.hypot(sd["aligning_moment"], me["trail_relative"] * abs(mz))
+    mod_fy, mod_mz = me["lateral_force_relative"] * abs(fy), me["trail_relative"] * abs(mz)
+    mu_used = abs(fy) / fz
+    none = (1.0, 0.0, None, 0.0, 0.0, mu_used, sig_fy / fz, False)
+    if abs(fy) < t["min_lateral_force"]:
+        return none
+    trail = -mz / fy
+    if trail < 0.0:
+        return (0.0, 0.0, None, 0.0, 0.0, mu_used, sig_fy / fz, True)
+    rho = trail / a
+    if rho > 1.0 / 3.0:
+        return none
+    lam = min(1.0, (3.0 * rho) ** (1.0 / 3.0))  # above the root, where p is convex: Newton descends
+    for _ in range(60):  # Newton on l^3 - rho (1 + l + l^2) = 0
+        dp = 3 * lam * lam - rho * (1 + 2 * lam)
+        if not dp > 0.0:
+            break
+        step = (lam**3 - rho * (1 + lam + lam * lam)) / dp
+        lam -= step
+        if abs(step) <= 1e-15 * lam:
+            break
+    if lam > t["adhesion_max"]:
+        return (lam,) + none[1:]
+    if lam < t["adhesion_min"]:
+        sigma = mu_used * math.hypot(sig_fy / fy, sd["wheel_load"] / fz)
+        model = mu_used * mod_fy / abs(fy)
+        mu = mu_used
+    else:
+        kk = 3 * (1 + lam + lam * lam) / ((1 - lam) * (3 + 2 * lam + lam * lam))
+        k_rho = 3 * lam**3 / ((1 - lam) * (3 + 2 * lam + lam * lam))
+
+        def rel(s_fy, s_mz, s_fz, s_a):
+            return math.sqrt(((1 - k_rho) / fy * s_fy) ** 2 + (kk / (fy * a) * s_mz) ** 2 + (s_fz / fz) ** 2
+                             + (k_rho / a * s_a) ** 2)
+
+        mu = abs(fy) / (fz * (1 - lam**3))
+        sigma = mu * rel(sig_fy, sig_mz, sd["wheel_load"], sd["half_length"])
+        model = mu * rel(mod_fy, mod_mz, 0.0, 0.0)
+    observable = mu_used >= t["min_mu_used"] and math.isfinite(sigma)
+    return lam, mu, mu if observable else None, sigma, model, mu_used, sig_fy / fz, False
 
 
 def numpy_yaw_acceleration(t, r, cutoff_hz):
@@ -159,99 +196,204 @@ def numpy_yaw_acceleration(t, r, cutoff_hz):
     return out
 
 
-def numpy_fusion(t, z, sigma, ok, f):
-    mean, var = f["initial_mu"], f["initial_std"] ** 2
-    q2, gate2, follow, floor = f["process_noise_per_sqrt_s"] ** 2, f["outlier_gate_sigma"] ** 2, f["follow_time_s"], \
-        max(f["min_std"], 1e-6)
-    out = np.empty_like(z)
-    gated_t = gated_s = gated_w = 0.0
-    for i in range(z.size):  # recursive: a Python loop
-        dt = t[i] - t[i - 1] if i else 0.0
-        var = min(var + q2 * dt, 100.0)
-        if ok[i]:
-            rr = max(sigma[i], floor) ** 2
-            kappa = min(0.9, -math.expm1(-3 * dt / follow))
-            var = max(var, kappa / (1 - kappa) * rr)
-            nu = z[i] - mean
-            if nu * nu > gate2 * (var + rr):
-                gated_t += dt
-                gated_s += z[i] / rr
-                gated_w += 1 / rr
-                if gated_t >= 0.5 * follow:
-                    mean, var = gated_s / gated_w, rr
-                    gated_t = gated_s = gated_w = 0.0
-            else:
-                gated_t = gated_s = gated_w = 0.0
-                gain = var / (var + rr)
-                mean += gain * nu
-                var *= 1 - gain
-        out[i] = mean
-    return out
+def _saturating(alpha, fz, mu, c):
+    x = c * abs(math.tan(alpha)) / (3.0 * mu * fz)
+    lam = 0.0 if x >= 1.0 else 1.0 - x
+    f = mu * fz * (1.0 - lam * lam * lam)
+    return f if alpha >= 0.0 else -f
+
+
+class _Fusion:
+    """The per-wheel scalar Kalman filter (docs/method.md 6 step 5), one sample at a time."""
+
+    def __init__(self, f):
+        self.f = f
+        self.mean, self.var, self.model, self.gated = f["initial_mu"], f["initial_std"] ** 2, 0.0, [0.0, 0.0, 0.0]
+
+    def std(self):
+        return math.sqrt(self.var + self.model * self.model)
+
+    def step(self, dt, ok, z, sigma, model):
+        f = self.f
+        self.var = min(self.var + f["process_noise_per_sqrt_s"] ** 2 * dt, 100.0)
+        if not ok:
+            return
+        s = max(sigma, f["min_std"], 1e-6)
+        rr = s * s
+        kappa = min(0.9, -math.expm1(-3 * dt / f["follow_time_s"]))
+        self.var = max(self.var, kappa / (1 - kappa) * rr)
+        nu = z - self.mean
+        m = min(max(model, 0.0), s)
+        g = self.gated
+        if nu * nu > f["outlier_gate_sigma"] ** 2 * (self.var + rr):
+            g[0] += dt
+            g[1] += z / rr
+            g[2] += 1 / rr
+            if g[0] >= 0.5 * f["follow_time_s"]:
+                self.mean, self.var, self.model = g[1] / g[2], rr, m
+                g[:] = [0.0, 0.0, 0.0]
+            return
+        g[:] = [0.0, 0.0, 0.0]
+        gain = self.var / (self.var + rr)
+        self.mean += gain * nu
+        self.var *= 1 - gain
+        self.model += kappa * (m - self.model)
 
 
 def numpy_estimate(config, df: pd.DataFrame) -> dict:
-    d = config.to_dict()
-    p, tuning, sensors = d["vehicle"], d["estimator"], d["sensors"]
-    t = df["t"].to_numpy()
+    d, doc = config.to_dict(), benchmark_document()
+    p, t, sensors = d["vehicle"], dict(d["estimator"]), d["sensors"]
+    te = doc["estimator"]
+    t["model_error"] = te["model_error"]
+    mu_max, k_lower = te["mu_max"], te["lower_bound_sigmas"]
+    max_std = te["monitors"]["max_valid_std"]
+    assert te["lateral_force_split"] == "slip_angle" and d["tyre"]["characteristic"] == "brush"
+    stiff = doc["tyre"]["cornering_stiffness"]
+    n = len(df)
+    tt = df["t"].to_numpy()
     r = df["yaw_rate"].to_numpy()
     delta = df["steering_wheel_angle"].to_numpy() / d["steering"]["ratio"]
     xs, ys = sensors["optical_sensor_position"]
     vx = df["vx_sensor"].to_numpy() + r * ys
-    rdot = numpy_yaw_acceleration(t, r, tuning["yaw_acceleration_cutoff_hz"])
-    fy_front = (p["mass"] * df["ay"].to_numpy() * p["cg_to_rear_axle"] + p["yaw_inertia"] * rdot) / (
+    vy = df["vy_sensor"].to_numpy() - r * xs
+    rdot = numpy_yaw_acceleration(tt, r, t["yaw_acceleration_cutoff_hz"])
+    fy_axle = (p["mass"] * df["ay"].to_numpy() * p["cg_to_rear_axle"] + p["yaw_inertia"] * rdot) / (
         p["wheelbase"] * np.cos(delta))
     table = sensors["wheel_load"]
-    fz = {w: np.interp(df[f"arm_angle_{w}"].to_numpy(), table["arm_angles"], table["loads"]) for w in ("fl", "fr")}
+    arm = {w: df[f"arm_angle_{w}"].to_numpy() for w in ("fl", "fr")}
+    fz = {w: np.interp(arm[w], table["arm_angles"], table["loads"]) for w in arm}
+    lo_v, hi_v = table["valid"]
+    load_bad = np.zeros(n, bool)
+    for w in arm:
+        load_bad |= ((arm[w] < table["arm_angles"][0]) | (arm[w] > table["arm_angles"][-1]) | (fz[w] < lo_v)
+                     | (fz[w] > hi_v))
+    blocked = load_bad | (vx < t["min_speed"])
+    lateral = vy + p["cg_to_front_axle"] * r
+    slip = {"fl": delta - np.arctan2(lateral, vx - r * 0.5 * p["track_width"]),
+            "fr": delta - np.arctan2(lateral, vx + r * 0.5 * p["track_width"])}
+    c_alpha = {w: np.interp(fz[w], stiff["fz_n"], stiff["stiffness_n_per_rad"]) for w in arm}
     foot = d["tyre"]["footprint"]
-    out = {}
+    geo = {}
     for w, side in (("fl", "left"), ("fr", "right")):
-        fy = fy_front * fz[w] / (fz["fl"] + fz["fr"])
-        mz, total, caster, _ = numpy_corner(d["suspension"][side], side, df[f"arm_angle_{w}"].to_numpy(), delta,
-                                            df[f"tie_rod_force_{w}"].to_numpy(), fy, fz[w])
-        a = np.interp(fz[w], foot["fz"], foot["values"])
-        mu, sigma, ok, lam = numpy_inversion(fy, mz, fz[w], a, tuning)
-        ok &= vx >= tuning["min_speed"]
-        out[f"mz_tyre_{w}"], out[f"adhesion_fraction_{w}"] = mz, lam
-        out[f"mu_potential_sample_{w}"] = mu
-        out[f"mu_potential_{w}"] = numpy_fusion(t, mu, sigma, ok, tuning["fusion"])
+        points = d["suspension"][side]
+        lever, caster, vertical, ez = numpy_corner(points, arm[w], delta)
+        reset_arm = np.array([t["vertical_load_reset_arm_angle"]])
+        _, _, v0, _ = numpy_corner(points, reset_arm, np.zeros(1))
+        geo[w] = (df[f"tie_rod_force_{w}"].to_numpy() * lever, caster, vertical * fz[w] - v0[0] * t[
+            "vertical_load_reset_load"], ez, np.interp(fz[w], foot["fz"], foot["values"]))
+
+    # The recursive part, one sample at a time: the split uses each wheel's fused estimate.
+    fusion = [_Fusion(t["fusion"]), _Fusion(t["fusion"])]
+    trusted = [False, False]
+    wheels = ("fl", "fr")
+    out = {f"{k}_{w}": np.empty(n) for k in ("mz_tyre", "fy", "adhesion_fraction", "mu_potential_fy",
+                                             "mu_potential", "mu_potential_std") for w in wheels}
+    mu0 = t["fusion"]["initial_mu"]
+    for i in range(n):
+        dt = tt[i] - tt[i - 1] if i else 0.0
+        f0, f1 = fz["fl"][i], fz["fr"][i]
+        share = f0 / (f0 + f1)
+        if vx[i] >= 1e-3:
+            mus = [min(max(fusion[j].mean, 0.1), mu_max) if trusted[j] else mu0 for j in (0, 1)]
+            p0 = _saturating(slip["fl"][i], f0, mus[0], c_alpha["fl"][i])
+            p1 = _saturating(slip["fr"][i], f1, mus[1], c_alpha["fr"][i])
+            if p0 * p1 > 0.0 and abs(p0 + p1) > 0.02 * (mus[0] * f0 + mus[1] * f1):
+                share = p0 / (p0 + p1)
+        for j, w in enumerate(wheels):
+            fy = fy_axle[i] * (share if j == 0 else 1.0 - share)
+            total, caster, vertical, ez, a = (g[i] for g in geo[w])
+            mz = (total - caster * fy - vertical) / ez
+            mirror = -1.0 if j else 1.0
+            lam, mu_fy, mu, sigma, model, mu_used, used_std, sign_bad = numpy_inversion(
+                mirror * fy, mirror * mz, fz[w][i], a, t)
+            fusion[j].step(dt, not blocked[i] and mu is not None and mu <= mu_max + 3.0 * sigma, mu, sigma, model)
+            if not blocked[i] and not sign_bad:
+                lower = max(0.0, mu_used - k_lower * used_std)
+                fusion[j].mean = max(fusion[j].mean, min(lower, mu_max))
+            trusted[j] = not load_bad[i] and fusion[j].std() <= max_std and fusion[j].mean <= mu_max
+            out[f"mz_tyre_{w}"][i], out[f"fy_{w}"][i], out[f"adhesion_fraction_{w}"][i] = mz, fy, lam
+            out[f"mu_potential_fy_{w}"][i] = mu_fy
+            out[f"mu_potential_{w}"][i], out[f"mu_potential_std_{w}"][i] = fusion[j].mean, fusion[j].std()
     return out
+
+
+def cpp_step_times(config_path, df: pd.DataFrame) -> dict:
+    """Run estimator_step_bench over the rows (raw float64, INPUT_COLUMNS order)."""
+    binary = cpp_bench_binary()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "inputs.f64")
+        np.ascontiguousarray(df[list(INPUT_COLUMNS)].to_numpy(np.float64)).tofile(path)
+        text = subprocess.run([str(binary), str(config_path), path], check=True, capture_output=True,
+                              text=True).stdout
+    return {k: float(v) for k, v in (line.split() for line in text.strip().splitlines())}
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=1_000_000)
+    parser.add_argument("--numpy-samples", type=int, default=100_000,
+                        help="rows for the NumPy implementation and the agreement check (its loop is slow)")
+    parser.add_argument("--step-rows", type=int, default=20_000, help="rows for the per-row Estimator.step loop")
+    parser.add_argument("--scenario", default="steady_high_mu")
     args = parser.parse_args()
-    config = tyrefric.load_config()
+    doc = benchmark_document()
+    config = config_from_mapping(doc, "bundled config without " + ", ".join(SEAM_MONITORS))
+    n = args.samples
+    df = drive(args.scenario, n)
 
-    binary = cpp_bench_binary()
-    text = subprocess.run([str(binary), str(tyrefric.default_config_path()), str(args.samples)], check=True,
-                          capture_output=True, text=True).stdout
-    cpp = dict(line.split() for line in text.strip().splitlines())
-    step_ns = float(cpp["step_median_ns"])
+    bundled = cpp_step_times(tyrefric.default_config_path(), df)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = pathlib.Path(tmp) / "bench.toml"
+        path.write_text(to_toml(doc))
+        cpp = cpp_step_times(path, df)
 
-    df = samples(config, args.samples)
     est = tyrefric.Estimator(config)
     t0 = time.perf_counter()
     out = est.run(df)
-    run_s = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    ref = numpy_estimate(config, df)
-    numpy_s = time.perf_counter() - t0
+    run_ns = (time.perf_counter() - t0) / n * 1e9
 
-    diffs = {c: float(np.max(np.abs(out[c].to_numpy() - ref[c])))
-             for c in ("mz_tyre_fl", "adhesion_fraction_fr", "mu_potential_fl", "mu_potential_fr")}
-    diffs["mu_potential_fy_fl (per sample)"] = float(np.max(np.abs(out["mu_potential_fy_fl"] - ref["mu_potential_sample_fl"])))
-    n = args.samples
-    print(f"samples                               {n}")
-    print(f"C++ step() median                     {step_ns:9.1f} ns/sample  (p90 {float(cpp['step_p90_ns']):.1f})")
-    print(f"Estimator.run (C++ loop, from Python) {run_s:9.3f} s  = {run_s / n * 1e9:9.1f} ns/sample")
-    print(f"NumPy implementation                  {numpy_s:9.3f} s  = {numpy_s / n * 1e9:9.1f} ns/sample")
-    print(f"ratio NumPy / Estimator.run           {numpy_s / run_s:9.1f}")
-    print(f"ratio Estimator.run / C++ step        {run_s / n * 1e9 / step_ns:9.2f}")
+    rows = df.iloc[: args.step_rows]
+    records = rows[list(INPUT_COLUMNS)].to_dict("records")
+    stepper = tyrefric.Estimator(config)
+    t0 = time.perf_counter()
+    for rec in records:
+        stepper.step(rec)
+    step_loop_ns = (time.perf_counter() - t0) / len(records) * 1e9
+
+    m = min(args.numpy_samples, n)
+    sub = df.iloc[:m]
+    t0 = time.perf_counter()
+    ref = numpy_estimate(config, sub)
+    numpy_ns = (time.perf_counter() - t0) / m * 1e9
+
+    head = out.iloc[:m]
+    diffs = {c: float(np.max(np.abs(head[c].to_numpy() - ref[c]))) for c in ref}
+    monitor_faults = int(Flag.tie_rod_offset_drift | Flag.tie_rod_clipping | Flag.amplifier_reset
+                         | Flag.wheel_load_implausible | Flag.signal_stuck | Flag.signal_jump | Flag.time_base_fault
+                         | Flag.longitudinal_slip | Flag.kinematics_inconsistent)
+    flags = head[["flags_fl", "flags_fr"]].to_numpy().astype(np.uint32)
+    fired = float(np.mean(np.any(flags & np.uint32(monitor_faults), axis=1)))
+    accepted = float(np.mean(flags & np.uint32(int(Flag.measurement_accepted)) != 0))
+
+    print(f"drive: {args.scenario} repeated to {n} rows at {1 / (df['t'].iloc[1] - df['t'].iloc[0]):.0f} Hz; "
+          f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
+    print(f"configuration: the bundled car without the {' and '.join(SEAM_MONITORS)} monitors (the seams "
+          "of the repeated drive trip them), except where it says 'bundled'")
+    for name, c in (("C++ step(), bundled config", bundled), ("C++ FrictionEstimator::step()", cpp)):
+        print(f"{name:31s} p50 {c['step_p50_ns']:7.0f} ns  p90 {c['step_p90_ns']:7.0f} ns  "
+              f"p99.9 {c['step_p999_ns']:7.0f} ns  mean {c['step_mean_ns']:7.0f} ns  ({c['samples']:.0f} steps, "
+              f"each timed; clock overhead {c['clock_overhead_ns']:.0f} ns included)")
+    print(f"Estimator.run                   {run_ns:9.0f} ns/sample  ({n} rows)")
+    print(f"NumPy implementation            {numpy_ns:9.0f} ns/sample  ({m} rows)")
+    print(f"per-row Estimator.step loop     {step_loop_ns:9.0f} ns/sample  ({len(records)} rows)")
+    print(f"ratio NumPy / Estimator.run            {numpy_ns / run_ns:8.1f}x  (goal >= 10)")
+    print(f"ratio step loop / Estimator.run        {step_loop_ns / run_ns:8.1f}x  (goal >= 50)")
+    print(f"ratio Estimator.run / C++ step mean    {run_ns / cpp['step_mean_ns']:8.2f}x")
+    print(f"samples accepted by the fusion {accepted:.1%}; with a monitor fault {fired:.1%}")
     for name, value in diffs.items():
-        print(f"max |C++ - NumPy| {name:28s} {value:.3e}")
-    ok = all(v < 1e-6 for v in diffs.values())
-    print("agreement:", "yes" if ok else "NO")
+        print(f"max |C++ - NumPy| {name:24s} {value:.3e}")
+    ok = all(v <= TOLERANCE for v in diffs.values())
+    print(f"agreement: {'yes' if ok else 'NO'} (tolerance {TOLERANCE:g} on every column above, {m} rows)")
     return 0 if ok else 1
 
 

@@ -1,14 +1,18 @@
-// Median time of FrictionEstimator::step per sample: a steady left-hand corner with small
-// noise (every sample observable), timed in batches of 1000 steps, median over batches.
-//   estimator_step_bench [CONFIG.toml] [SAMPLES]
+// Time of FrictionEstimator::step per sample, each step timed on its own: p50, p90, p99.9, mean.
+//   estimator_step_bench CONFIG.toml INPUTS.f64   rows of the required inputs (estimator/schema.hpp
+//                                                 order, raw float64), e.g. a simulated drive
+//                                                 written by benchmarks/estimator_bench.py
+//   estimator_step_bench [CONFIG.toml] [SAMPLES]  a steady left-hand corner with small noise
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "tyrefric/estimator/columns.hpp"
 #include "tyrefric/estimator/config.hpp"
 #include "tyrefric/estimator/friction_estimator.hpp"
 #include "tyrefric/geometry/corner_moments.hpp"
@@ -19,11 +23,11 @@
 using namespace tyrefric;
 using namespace tyrefric::estimator;
 
-int main(int argc, char** argv) {
-  const std::string path = argc > 1 ? argv[1] : installed_default_config_path();
-  const long samples = argc > 2 ? std::atol(argv[2]) : 1000000;
-  const EstimatorConfig c = load_config(path);
-  // One consistent sample of a 12 m/s, R 40 m corner at mu 0.8 (brush forward + geometry backwards).
+namespace {
+
+// One consistent sample of a 12 m/s, R 40 m corner at mu 0.8 (brush forward + geometry backwards),
+// repeated with sensor noise.
+std::vector<SensorSample> steady_corner(const EstimatorConfig& c, long samples) {
   const auto& p = c.vehicle;
   const double vx = 12.0, radius = 40.0, r = vx / radius, ay = vx * r, delta = p.wheelbase() / radius;
   const auto loads = vehicle::load_transfer_wheel_loads(p, ay);
@@ -51,31 +55,87 @@ int main(int argc, char** argv) {
   }
   base.tie_rod_force_fl = force[0], base.tie_rod_force_fr = force[1];
   base.arm_angle_fl = arm[0], base.arm_angle_fr = arm[1];
-
   std::mt19937_64 rng(1);
   std::normal_distribution<double> noise(0.0, 1.0);
-  std::vector<SensorSample> inputs(1000, base);
-  for (auto& s : inputs) {
+  std::vector<SensorSample> inputs(static_cast<std::size_t>(samples), base);
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    SensorSample& s = inputs[k];
+    s.t = static_cast<double>(k) * 0.001;
     s.tie_rod_force_fl += 5.0 * noise(rng);
     s.tie_rod_force_fr += 5.0 * noise(rng);
     s.ay += 0.01 * noise(rng);
+    s.steering_wheel_angle += 1e-4 * noise(rng);  // a live signal, never "stuck"
   }
+  return inputs;
+}
+
+// Rows of the required inputs in kInputSignals order.
+std::vector<SensorSample> read_inputs(const char* path) {
+  std::vector<const InputDescriptor*> required;
+  for (const InputDescriptor& d : kInputSignals) {
+    if (d.presence == Presence::required) required.push_back(&d);
+  }
+  std::FILE* f = std::fopen(path, "rb");
+  if (!f) {
+    std::fprintf(stderr, "estimator_step_bench: cannot open %s\n", path);
+    std::exit(2);
+  }
+  std::vector<SensorSample> inputs;
+  std::vector<double> row(required.size());
+  while (std::fread(row.data(), sizeof(double), row.size(), f) == row.size()) {
+    SensorSample s;
+    for (std::size_t i = 0; i < row.size(); ++i) s.*(required[i]->member) = row[i];
+    inputs.push_back(s);
+  }
+  std::fclose(f);
+  return inputs;
+}
+
+bool is_number(const char* s) {
+  char* end = nullptr;
+  std::strtol(s, &end, 10);
+  return end != s && *end == '\0';
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string path = argc > 1 ? argv[1] : installed_default_config_path();
+  const EstimatorConfig c = load_config(path);
+  const std::vector<SensorSample> inputs =
+      (argc > 2 && !is_number(argv[2])) ? read_inputs(argv[2]) : steady_corner(c, argc > 2 ? std::atol(argv[2]) : 1000000);
+  if (inputs.empty()) {
+    std::fprintf(stderr, "estimator_step_bench: no input rows\n");
+    return 2;
+  }
+
+  using clock = std::chrono::steady_clock;
+  // Cost of one clock pair, measured the same way (it is part of every per-step time below).
+  std::vector<double> empty(10000);
+  for (double& e : empty) {
+    const auto t0 = clock::now();
+    const auto t1 = clock::now();
+    e = std::chrono::duration<double, std::nano>(t1 - t0).count();
+  }
+  std::sort(empty.begin(), empty.end());
+
   FrictionEstimator est(c);
-  std::vector<double> per_step;
+  std::vector<double> per_step(inputs.size());
   double checksum = 0.0;
-  const long batches = std::max(1L, samples / 1000);
-  for (long b = 0; b < batches; ++b) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < 1000; ++k) {
-      SensorSample s = inputs[k];
-      s.t = (b * 1000 + k) * 0.001;
-      checksum += est.step(s).fl.mu_potential;
-    }
-    const auto t1 = std::chrono::steady_clock::now();
-    per_step.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / 1000.0);
+  const auto start = clock::now();
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    const auto t0 = clock::now();
+    const FrictionState out = est.step(inputs[k]);
+    const auto t1 = clock::now();
+    checksum += out.fl.mu_potential + out.fr.mu_potential;
+    per_step[k] = std::chrono::duration<double, std::nano>(t1 - t0).count();
   }
+  const double total = std::chrono::duration<double, std::nano>(clock::now() - start).count();
   std::sort(per_step.begin(), per_step.end());
-  std::printf("step_median_ns %.1f\nstep_p90_ns %.1f\nsamples %ld\nchecksum %.6f\n", per_step[per_step.size() / 2],
-              per_step[per_step.size() * 9 / 10], batches * 1000, checksum / (batches * 1000));
+  const auto at = [&](double q) { return per_step[std::min(per_step.size() - 1, static_cast<std::size_t>(q * per_step.size()))]; };
+  std::printf("step_p50_ns %.1f\nstep_p90_ns %.1f\nstep_p999_ns %.1f\nstep_max_ns %.1f\nstep_mean_ns %.1f\n"
+              "clock_overhead_ns %.1f\nsamples %zu\nchecksum %.9f\n",
+              at(0.5), at(0.9), at(0.999), per_step.back(), total / static_cast<double>(inputs.size()),
+              empty[empty.size() / 2], inputs.size(), checksum / static_cast<double>(inputs.size()));
   return 0;
 }
