@@ -51,24 +51,49 @@ double trail_over_length_from_adhesion(double adhesion_fraction) noexcept {
   return l * l * l / (1.0 + l + l * l);
 }
 
-double adhesion_from_trail(double trail_over_length) noexcept {
-  if (!finite(trail_over_length) || trail_over_length <= 0.0) return 0.0;
-  if (trail_over_length >= kMaxTrailOverLength) return 1.0;
+namespace detail {
+AdhesionSolution solve_adhesion_from_trail(double trail_over_length) noexcept {
+  if (!finite(trail_over_length) || trail_over_length <= 0.0) return {0.0, 0};
+  if (trail_over_length >= kMaxTrailOverLength) return {1.0, 0};
   const double rho = trail_over_length;
   // Root of p(l) = l^3 - rho (1 + l + l^2) on [0, 1]: p(0) = -rho < 0, p(1) = 1 - 3 rho > 0,
   // and p has exactly one root there because t/a is monotonic in lambda.
+  // Start: l = s cbrt(1 + l + l^2) with s = cbrt(rho) gives l = s + s^2/3 + O(s^3); the cubic
+  // term is chosen so that the start is exact at rho = 1/3 (l = 1). It is within 5e-3 of the
+  // root on the whole interval, so Newton needs about three steps.
+  constexpr double kCubic = 0.43916632017896;  // (1 - s1 - s1^2/3) / s1^3, s1 = cbrt(1/3)
+  // A Newton step this small (relative) leaves an error of order its square: below round-off.
+  constexpr double kStepTolerance = 1e-9;
+  const double s = std::cbrt(rho);
+  double l = std::min(1.0, s + s * s * (1.0 / 3.0 + kCubic * s));
   double lo = 0.0, hi = 1.0;
-  double l = std::min(1.0, std::cbrt(rho * 3.0));  // exact at both ends of the interval's scale
-  for (int iter = 0; iter < 100; ++iter) {
+  int iter = 0;
+  while (iter < 100) {
+    ++iter;
     const double p = l * l * l - rho * (1.0 + l + l * l);
+    if (p == 0.0) break;
     if (p < 0.0) lo = l; else hi = l;
     const double dp = 3.0 * l * l - rho * (1.0 + 2.0 * l);
-    double next = (dp > 0.0) ? l - p / dp : 0.5 * (lo + hi);
+    double next = 0.5 * (lo + hi);
+    if (dp > 0.0) {
+      next = l - p / dp;
+      // Converged: tested before the bracket safeguard, since a step to within round-off of the
+      // root can land on (or just beyond) the bracket end that this very step has set.
+      if (std::fabs(next - l) <= kStepTolerance * l) {
+        l = next;
+        break;
+      }
+    }
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // keep Newton inside the bracket
-    if (std::fabs(next - l) <= 1e-16 * std::max(1.0, l)) { l = next; break; }
+    if (next == l) break;  // the bracket has shrunk to round-off
     l = next;
   }
-  return std::clamp(l, 0.0, 1.0);
+  return {std::clamp(l, 0.0, 1.0), iter};
+}
+}  // namespace detail
+
+double adhesion_from_trail(double trail_over_length) noexcept {
+  return detail::solve_adhesion_from_trail(trail_over_length).adhesion_fraction;
 }
 
 namespace {

@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "reference_data.hpp"
 
@@ -23,6 +25,40 @@ TEST(Brush, ThesisTable2BothDirections) {
       EXPECT_NEAR(adhesion_from_trail(trail_over_a), lambda, 0.5e-2);
     }
   }
+}
+
+// Reference root of l^3 - rho (1 + l + l^2) on [0, 1] by bisection in long double: independent
+// of the solver, one halving per iteration to below a double's round-off.
+static double bisected_adhesion(double rho) {
+  // cbrt(rho) <= l <= cbrt(3 rho), since 1 <= 1 + l + l^2 <= 3: a bracket of relative width.
+  const long double r = rho;
+  long double lo = 0.99L * std::cbrt(r), hi = std::fmin(1.0L, 1.01L * std::cbrt(3.0L * r));
+  for (int i = 0; i < 200; ++i) {
+    const long double mid = 0.5L * (lo + hi);
+    (mid * mid * mid - r * (1.0L + mid + mid * mid) < 0.0L ? lo : hi) = mid;
+  }
+  return static_cast<double>(0.5L * (lo + hi));
+}
+
+TEST(Brush, AdhesionFromTrailIsNewtonFastAndRoundOffExact) {
+  // Over lambda (the thesis' operating range 0.8-0.9 included, where a Newton step that hit the
+  // root exactly used to restart bisection: 57-59 evaluations) and over t/a itself.
+  int worst = 0;
+  const auto check = [&](double rho) {
+    const detail::AdhesionSolution s = detail::solve_adhesion_from_trail(rho);
+    const double ref = bisected_adhesion(rho);
+    EXPECT_LE(std::fabs(s.adhesion_fraction - ref), 4.0 * std::numeric_limits<double>::epsilon() * ref)
+        << "t/a " << rho;
+    EXPECT_NEAR(s.adhesion_fraction, ref, 1e-12) << "t/a " << rho;
+    worst = std::max(worst, s.iterations);
+  };
+  for (int i = 1; i < 2000; ++i) check(trail_over_length_from_adhesion(i / 2000.0));
+  for (int i = 1; i < 2000; ++i) check(i / 6000.0);
+  for (double rho : {1e-300, 1e-100, 1e-20, 1e-8, 1.0 / 3.0 - 1e-12, std::nextafter(1.0 / 3.0, 0.0)}) check(rho);
+  EXPECT_LE(worst, 5) << "polynomial evaluations";
+  EXPECT_EQ(adhesion_from_trail(trail_over_length_from_adhesion(0.85)),
+            detail::solve_adhesion_from_trail(trail_over_length_from_adhesion(0.85)).adhesion_fraction);
+  RecordProperty("worst_iterations", worst);
 }
 
 TEST(Brush, RoundTripRecoversMuOverGrid) {

@@ -33,6 +33,15 @@ double trail_over_length_from_adhesion(double adhesion_fraction) noexcept;
 // to that range (a non-finite input gives 0). Safeguarded Newton, to round-off.
 double adhesion_from_trail(double trail_over_length) noexcept;
 
+namespace detail {
+// adhesion_from_trail and the number of evaluations of its polynomial (tests and benchmarks).
+struct AdhesionSolution {
+  double adhesion_fraction = 0.0;
+  int iterations = 0;
+};
+AdhesionSolution solve_adhesion_from_trail(double trail_over_length) noexcept;
+}  // namespace detail
+
 struct BrushForwardResult {
   double fy = 0.0;                 // lateral force [N]
   double mz = 0.0;                 // aligning moment about the wheel's vertical axis [N m]
