@@ -58,6 +58,9 @@ target_include_directories(tyrefric_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp
 target_link_libraries(tyrefric_core PUBLIC Eigen3::Eigen
   PRIVATE $<BUILD_INTERFACE:tyrefric_warnings> tomlplusplus::tomlplusplus ZLIB::ZLIB)
 target_compile_features(tyrefric_core PUBLIC cxx_std_17)
+# The library never reads errno after a math call: without it sqrt and friends inline to one
+# instruction instead of a call on the error path (results are the same; no fast-math).
+target_compile_options(tyrefric_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fno-math-errno>)
 # Where the installed default data (config, DBCs) lives, for programs that want the bundled car.
 target_compile_definitions(tyrefric_core PRIVATE
   TYREFRIC_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/tyrefric")

@@ -38,13 +38,25 @@ void sanitize(double& v, std::uint32_t& flags) noexcept {
   }
 }
 
+// One pass without branches first: x - x is 0 for every finite x and NaN otherwise (no
+// -ffinite-math-only here), so the sum is 0 exactly when every output is finite.
 void sanitize(WheelState& w) noexcept {
+  double probe = 0.0;
+#define TYREFRIC_X(name, unit, can_signal, doc) probe += w.name - w.name;
+  TYREFRIC_WHEEL_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
+  if (probe == 0.0) return;
 #define TYREFRIC_X(name, unit, can_signal, doc) sanitize(w.name, w.flags);
   TYREFRIC_WHEEL_OUTPUTS(TYREFRIC_X)
 #undef TYREFRIC_X
 }
 
 void sanitize(VehicleState& s) noexcept {
+  double probe = 0.0;
+#define TYREFRIC_X(name, unit, doc) probe += s.name - s.name;
+  TYREFRIC_VEHICLE_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
+  if (probe == 0.0) return;
 #define TYREFRIC_X(name, unit, doc) sanitize(s.name, s.flags);
   TYREFRIC_VEHICLE_OUTPUTS(TYREFRIC_X)
 #undef TYREFRIC_X

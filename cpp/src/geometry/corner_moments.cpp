@@ -23,6 +23,7 @@ CornerKinematics::CornerKinematics(const SuspensionHardPoints& points, Side side
 CornerMoments CornerKinematics::external_moments(double fy, double fz, double steer, double arm_angle) const noexcept {
   CornerMoments m;
   const SteeringAxisPose pose = axis().pose(arm_angle);
+  const Eigen::Matrix3d steer_rotation = axis().steer_rotation(pose, steer);  // one sincos for both points
   m.caster_angle = pose.caster;
   m.kingpin_angle = pose.kingpin;
   m.axis_vertical = pose.axis.z();
@@ -32,12 +33,12 @@ CornerMoments CornerKinematics::external_moments(double fy, double fz, double st
     m.lever_extrapolated = l.extrapolated;
     m.valid = true;
   } else {
-    const TieRodPose rod = rod_.pose(pose, steer);
+    const TieRodPose rod = rod_.pose(pose, steer_rotation);
     m.lever_arm = rod.lever_arm;
     m.valid = rod.valid;
   }
   m.valid = m.valid && std::fabs(m.lever_arm) >= kMinLeverArm && pose.axis.z() >= kMinAxisVertical;
-  const Eigen::Vector3d c = axis().contact_point(pose, steer);
+  const Eigen::Vector3d c = axis().upright_point(pose, axis().hard_points().contact_patch_centre, steer_rotation);
   m.caster = moment_about_axis(pose, c, Eigen::Vector3d(0.0, fy, 0.0));  // docs/method.md 3, caster part
   if (vertical_.mode != VerticalLoadMoment::none) {
     m.vertical = moment_about_axis(pose, c, Eigen::Vector3d(0.0, 0.0, fz)) - reset_vertical_moment_;

@@ -62,12 +62,23 @@ SteeringAxisPose SteeringAxisGeometry::pose(double arm_angle) const noexcept {
   return out;
 }
 
+Eigen::Matrix3d SteeringAxisGeometry::steer_rotation(const SteeringAxisPose& pose,
+                                                     double wheel_steer_angle) const noexcept {
+  const double steer = std::isfinite(wheel_steer_angle) ? wheel_steer_angle : 0.0;
+  return Eigen::AngleAxisd(steer, pose.axis).toRotationMatrix();
+}
+
+Eigen::Vector3d SteeringAxisGeometry::upright_point(const SteeringAxisPose& pose,
+                                                    const Eigen::Vector3d& design_point,
+                                                    const Eigen::Matrix3d& steer_rotation) const noexcept {
+  const Eigen::Vector3d bumped_offset = pose.upright_rotation * (design_point - points_.lower_ball_joint);
+  return pose.lower_ball_joint + steer_rotation * bumped_offset;
+}
+
 Eigen::Vector3d SteeringAxisGeometry::upright_point(const SteeringAxisPose& pose,
                                                     const Eigen::Vector3d& design_point,
                                                     double wheel_steer_angle) const noexcept {
-  const Eigen::Vector3d bumped_offset = pose.upright_rotation * (design_point - points_.lower_ball_joint);
-  const double steer = std::isfinite(wheel_steer_angle) ? wheel_steer_angle : 0.0;
-  return pose.lower_ball_joint + Eigen::AngleAxisd(steer, pose.axis) * bumped_offset;
+  return upright_point(pose, design_point, steer_rotation(pose, wheel_steer_angle));
 }
 
 Eigen::Vector3d SteeringAxisGeometry::contact_point(const SteeringAxisPose& pose,

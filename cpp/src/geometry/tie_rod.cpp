@@ -26,9 +26,13 @@ TieRodGeometry::TieRodGeometry(const SteeringAxisGeometry& axis)
 }
 
 TieRodPose TieRodGeometry::pose(const SteeringAxisPose& axis_pose, double wheel_steer_angle) const noexcept {
+  return pose(axis_pose, axis_.steer_rotation(axis_pose, wheel_steer_angle));
+}
+
+TieRodPose TieRodGeometry::pose(const SteeringAxisPose& axis_pose, const Eigen::Matrix3d& steer_rotation) const noexcept {
   TieRodPose out;
   const SuspensionHardPoints& p = axis_.hard_points();
-  out.outer_joint = axis_.upright_point(axis_pose, p.steering_arm_ball_joint, wheel_steer_angle);
+  out.outer_joint = axis_.upright_point(axis_pose, p.steering_arm_ball_joint, steer_rotation);
   const Eigen::Vector3d& s = out.outer_joint;
   const Eigen::Vector3d& r0 = p.rack_inner_joint;
   // |S - R| = l with R = (R0x, Ry, R0z): a circle/line intersection with two roots; the rack

@@ -306,6 +306,76 @@ TEST(LeftRightConsistency, ReSplitRecoversTheTrueSplitOfAMuSplit) {
   EXPECT_NEAR(split, l.fy / (l.fy + r.fy), 1e-6);
 }
 
+namespace {
+// The re-split by plain bisection of its defining equations (docs/method.md 6: K = Fy / ((1 +
+// lambda + lambda^2) a^2), the split where K_left = K_right; a sliding wheel's force interval):
+// sixty halvings each, the reference for the monitor's faster root finder.
+double bisect_k(double fy, double m, double a, double* lambda = nullptr) {
+  if (!(fy > 0.0)) {
+    if (lambda) *lambda = 1.0;
+    return 0.0;
+  }
+  const double l = tyrefric::tyre::adhesion_from_trail(m / (fy * a));
+  if (lambda) *lambda = l;
+  return fy / ((1.0 + l + l * l) * a * a);
+}
+
+double bisected_ratio(double mz_left, double a_left, double mz_right, double a_right, double fy_front, double alpha,
+                      double adhesion_min, double* split) {
+  const double force = std::fabs(fy_front), tan_alpha = std::fabs(std::tan(alpha)), sign = fy_front > 0.0 ? 1.0 : -1.0;
+  const double ml = std::fmax(0.0, -sign * mz_left), mr = std::fmax(0.0, -sign * mz_right);
+  const double predicted = 2.0 / 3.0 * kCp * tan_alpha;
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (bisect_k(mid * force, ml, a_left) - bisect_k((1.0 - mid) * force, mr, a_right) < 0.0 ? lo : hi) = mid;
+  }
+  *split = 0.5 * (lo + hi);
+  double ll = 1.0, lr = 1.0;
+  const double k = bisect_k(*split * force, ml, a_left, &ll);
+  bisect_k((1.0 - *split) * force, mr, a_right, &lr);
+  const bool sl = ll < adhesion_min, sr = lr < adhesion_min;
+  if (!sl && !sr) return k / predicted;
+  const auto interval = [force](double f_lo, double f_hi) {
+    return force < f_lo ? force / f_lo : (force > f_hi ? force / f_hi : 1.0);
+  };
+  if (sl && sr) return interval(0.0, predicted * (a_left * a_left + a_right * a_right));
+  const double m_carry = sl ? mr : ml, a_carry = sl ? a_right : a_left, a_slide = sl ? a_left : a_right;
+  double flo = predicted * a_carry * a_carry, fhi = 3.0 * flo;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (flo + fhi);
+    (bisect_k(mid, m_carry, a_carry) < predicted ? flo : fhi) = mid;
+  }
+  const double carried = 0.5 * (flo + fhi);
+  return interval(carried, carried + predicted * a_slide * a_slide);
+}
+}  // namespace
+
+TEST(LeftRightConsistency, ReSplitMatchesBisectionToRoundOff) {
+  m::LeftRightConsistencyMonitor mon(lr_config(), 0.05);
+  const double fz = 4000.0, c_alpha_base = 2.0 * kCp * 0.063 * 0.063;
+  int checked = 0, sliding = 0;
+  for (double alpha : {-0.06, -0.02, 0.012, 0.03, 0.05, 0.09})
+    for (double mu_l : {0.2, 0.5, 1.0})
+      for (double mu_r : {0.2, 0.6, 1.0})
+        for (double a_r : {0.05, 0.063, 0.08})
+          for (double bias : {0.7, 1.0, 1.3}) {
+            const auto l = tyrefric::tyre::brush_forward(mu_l, fz, 0.063, alpha, c_alpha_base);
+            const auto r = tyrefric::tyre::brush_forward(mu_r, fz * 0.8, a_r, alpha, 2.0 * kCp * a_r * a_r);
+            double split = 0.0, split_ref = 0.0;
+            const double ratio = mon.stiffness_ratio(bias * l.mz, 0.063, r.mz, a_r, l.fy + r.fy, alpha, &split);
+            if (ratio < 0.0) continue;
+            const double ref = bisected_ratio(bias * l.mz, 0.063, r.mz, a_r, l.fy + r.fy, alpha, 0.05, &split_ref);
+            EXPECT_NEAR(split, split_ref, 1e-12) << alpha << " " << mu_l << " " << mu_r << " " << a_r << " " << bias;
+            EXPECT_NEAR(ratio, ref, 1e-12 * std::fabs(ref)) << alpha << " " << mu_l << " " << mu_r << " " << a_r;
+            ++checked;
+            sliding += (l.regime == tyrefric::tyre::BrushRegime::full_sliding) !=
+                       (r.regime == tyrefric::tyre::BrushRegime::full_sliding);
+          }
+  EXPECT_GT(checked, 400);
+  EXPECT_GT(sliding, 20);  // the one-wheel-sliding branch (force interval) is covered too
+}
+
 TEST(LeftRightConsistency, MuSplitIsConsistentWithTheForceBalance) {
   m::LeftRightConsistencyConfig c = lr_config();
   m::LeftRightConsistencyMonitor mon(c, 0.05);

@@ -58,6 +58,11 @@ class SteeringAxisGeometry {
   // wheel is steered by `wheel_steer_angle` [rad, > 0 turns left] about the steering axis.
   Eigen::Vector3d upright_point(const SteeringAxisPose& pose, const Eigen::Vector3d& design_point,
                                 double wheel_steer_angle) const noexcept;
+  // The same with the steering rotation of steer_rotation(pose, angle), built once for several
+  // points of one sample (the same numbers: Eigen applies an AngleAxis as this matrix).
+  Eigen::Vector3d upright_point(const SteeringAxisPose& pose, const Eigen::Vector3d& design_point,
+                                const Eigen::Matrix3d& steer_rotation) const noexcept;
+  Eigen::Matrix3d steer_rotation(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept;
 
   // Contact-patch centre C under bump and steer (docs/method.md 3).
   Eigen::Vector3d contact_point(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept;

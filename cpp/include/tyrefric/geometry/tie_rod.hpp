@@ -34,6 +34,8 @@ class TieRodGeometry {
 
   // Tie rod for the upright at `pose` steered by `wheel_steer_angle` [rad].
   TieRodPose pose(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept;
+  // The same with the steering rotation built once (SteeringAxisGeometry::steer_rotation).
+  TieRodPose pose(const SteeringAxisPose& pose, const Eigen::Matrix3d& steer_rotation) const noexcept;
 
   double length() const noexcept { return length_; }  // l_TR [m]
   const SteeringAxisGeometry& axis_geometry() const noexcept { return axis_; }

@@ -6,7 +6,7 @@ namespace tyrefric::estimator::monitors {
 
 InputHealthMonitor::InputHealthMonitor(const InputHealthConfig& config, const double* max_rates,
                                        std::size_t channel_count) noexcept
-    : config_(config), count_(channel_count < kMaxChannels ? channel_count : kMaxChannels) {
+    : config_(config), activity_gain_(config.stuck_time_s), count_(channel_count < kMaxChannels ? channel_count : kMaxChannels) {
   for (std::size_t i = 0; i < count_; ++i) channels_[i].max_rate = max_rates[i];
 }
 
@@ -46,6 +46,7 @@ InputHealthStatus InputHealthMonitor::update(double t, const double* values) noe
   started_ = true;
 
   // Per channel: jumps against the last finite value, and the time without any change.
+  const double activity_gain = activity_gain_(dt);
   for (std::size_t i = 0; i < count_; ++i) {
     Channel& c = channels_[i];
     const double x = values[i];
@@ -70,12 +71,15 @@ InputHealthStatus InputHealthMonitor::update(double t, const double* values) noe
     c.unchanged_time = changed ? 0.0 : c.unchanged_time + dt;
     // Share of recent samples that changed (low-pass over stuck_time_s): a live, noisy signal is
     // near 1, a signal that stepped once is not "moving".
-    c.activity += ((changed ? 1.0 : 0.0) - c.activity) * (1.0 - std::exp(-dt / config_.stuck_time_s));
+    c.activity += ((changed ? 1.0 : 0.0) - c.activity) * activity_gain;
     if (elapsed >= 0.0) {
       c.last = x;
       c.last_t = t;
     }
   }
+  const auto alive = [](const Channel& c) noexcept { return c.seen && c.activity >= 0.5; };
+  std::size_t alive_count = 0;
+  for (std::size_t i = 0; i < count_; ++i) alive_count += alive(channels_[i]) ? 1 : 0;
   for (std::size_t i = 0; i < count_; ++i) {
     const Channel& c = channels_[i];
     if (!c.seen) continue;
@@ -83,10 +87,7 @@ InputHealthStatus InputHealthMonitor::update(double t, const double* values) noe
     if (c.unchanged_time + kSlack >= config_.stuck_time_s) {
       // Stuck only relative to another channel that is alive (changing on most samples): a car
       // at rest, or noise-free data that steps now and then, is not a fault.
-      bool other_moving = false;
-      for (std::size_t j = 0; j < count_ && !other_moving; ++j) {
-        other_moving = j != i && channels_[j].seen && channels_[j].activity >= 0.5;
-      }
+      const bool other_moving = alive_count > (alive(c) ? 1u : 0u);
       if (other_moving) s.stuck |= 1u << i;
     }
   }

@@ -5,7 +5,7 @@
 namespace tyrefric::estimator::monitors {
 
 KinematicConsistencyMonitor::KinematicConsistencyMonitor(const KinematicConsistencyConfig& config) noexcept
-    : config_(config), debounce_(config.persistence_s, config.clear_s) {}
+    : config_(config), gain_(config.filter_time_constant_s), debounce_(config.persistence_s, config.clear_s) {}
 
 void KinematicConsistencyMonitor::reset() noexcept {
   vy_ = residual_ = ay_ = 0.0;
@@ -29,7 +29,7 @@ bool KinematicConsistencyMonitor::update(double dt, double ay, double yaw_rate, 
   }
   const double dvy = (vy - vy_) / dt;
   vy_ = vy;
-  const double g = 1.0 - std::exp(-dt / config_.filter_time_constant_s);
+  const double g = gain_(dt);
   residual_ += g * ((ay - (dvy + vx * yaw_rate)) - residual_);  // docs/method.md 2: ay = dvy/dt + vx r
   ay_ += g * (ay - ay_);
   const bool moving = vx >= config_.min_speed;

@@ -1,6 +1,7 @@
 #include "tyrefric/estimator/monitors/left_right_consistency.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "tyrefric/tyre/brush.hpp"
 
@@ -21,14 +22,40 @@ double stiffness_index(double fy, double m, double a, double* adhesion = nullptr
   return fy / ((1.0 + lambda + lambda * lambda) * a * a);
 }
 
-// The force at which a wheel's K equals `target`: K(fy) is increasing with fy/3 <= K a^2 <= fy.
-double force_for_index(double target, double m, double a) noexcept {
-  double lo = target * a * a, hi = 3.0 * target * a * a;
-  for (int i = 0; i < 60; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (stiffness_index(mid, m, a) < target ? lo : hi) = mid;
+// Root of an increasing g on [lo, hi] with g(lo) <= 0 <= g(hi), to round-off: the Illinois variant
+// of regula falsi, superlinear (about ten evaluations where bisection took sixty) and never more
+// evaluations than that bisection; a step that would leave the bracket bisects instead.
+template <class G>
+double increasing_root(G g, double lo, double hi) noexcept {
+  double g_lo = g(lo), g_hi = g(hi);
+  if (!(g_lo < 0.0)) return g_lo == 0.0 ? lo : 0.5 * (lo + hi);
+  if (!(g_hi > 0.0)) return g_hi == 0.0 ? hi : 0.5 * (lo + hi);
+  int kept = 0;  // which end stayed on the last step: -1 lo, +1 hi
+  for (int i = 0; i < 58; ++i) {
+    double x = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+    if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+    if (!(x > lo && x < hi)) break;  // the bracket is two adjacent doubles
+    const double gx = g(x);
+    if (gx < 0.0) {
+      lo = x, g_lo = gx;
+      if (kept == +1) g_hi *= 0.5;  // the same end kept twice: halve its weight (Illinois)
+      kept = +1;
+    } else if (gx > 0.0) {
+      hi = x, g_hi = gx;
+      if (kept == -1) g_lo *= 0.5;
+      kept = -1;
+    } else {
+      return x;
+    }
+    if (hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * hi) break;
   }
   return 0.5 * (lo + hi);
+}
+
+// The force at which a wheel's K equals `target`: K(fy) is increasing with fy/3 <= K a^2 <= fy.
+double force_for_index(double target, double m, double a) noexcept {
+  return increasing_root([&](double f) noexcept { return stiffness_index(f, m, a) - target; }, target * a * a,
+                         3.0 * target * a * a);
 }
 
 }  // namespace
@@ -36,6 +63,9 @@ double force_for_index(double target, double m, double a) noexcept {
 LeftRightConsistencyMonitor::LeftRightConsistencyMonitor(const LeftRightConsistencyConfig& config,
                                                          double adhesion_min) noexcept
     : config_(config),
+      filter_gain_(config.filter_time_constant_s),
+      score_gain_(config.persistence_s),
+      learn_gain_(config.learning_time_constant_s),
       adhesion_min_(adhesion_min),
       bristle_stiffness_(config.bristle_stiffness),
       debounce_(config.persistence_s, config.clear_s) {}
@@ -67,13 +97,11 @@ double LeftRightConsistencyMonitor::stiffness_ratio(double mz_left, double a_lef
 
   // The split s (left share) at which both wheels have the same K: K_left(s F) - K_right((1-s) F)
   // rises from -K_right(F) at s = 0 to K_left(F) at s = 1, so bisection finds the unique root.
-  double lo = 0.0, hi = 1.0;
-  for (int i = 0; i < 60; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    const double g = stiffness_index(mid * force, m_left, a_left) - stiffness_index((1.0 - mid) * force, m_right, a_right);
-    (g < 0.0 ? lo : hi) = mid;
-  }
-  const double s = 0.5 * (lo + hi);
+  const double s = increasing_root(
+      [&](double share) noexcept {
+        return stiffness_index(share * force, m_left, a_left) - stiffness_index((1.0 - share) * force, m_right, a_right);
+      },
+      0.0, 1.0);
   double lambda_left = 1.0, lambda_right = 1.0;
   const double k_common = stiffness_index(s * force, m_left, a_left, &lambda_left);
   stiffness_index((1.0 - s) * force, m_right, a_right, &lambda_right);
@@ -107,7 +135,7 @@ LeftRightStatus LeftRightConsistencyMonitor::update(double dt, const WheelFricti
   if (!config_.enabled) return s;
   if (!(dt >= 0.0)) dt = 0.0;
   const WheelFrictionSample* wheel[2] = {&left, &right};
-  const double gain = 1.0 - std::exp(-dt / config_.filter_time_constant_s);
+  const double gain = filter_gain_(dt);
   bool fresh = true;
   for (int i = 0; i < 2; ++i) {
     age_[i] += dt;
@@ -131,7 +159,7 @@ LeftRightStatus LeftRightConsistencyMonitor::update(double dt, const WheelFricti
                                          slip_angle_front, &split);
     if (ratio >= 0.0) {
       const double consistent = std::fabs(ratio - 1.0) <= config_.force_balance_tolerance_fraction ? 1.0 : 0.0;
-      const double score_gain = 1.0 - std::exp(-dt / config_.persistence_s);
+      const double score_gain = score_gain_(dt);
       consistency_score_ = ever_classified_ ? consistency_score_ + score_gain * (consistent - consistency_score_) : consistent;
       ever_classified_ = true;
       s.classified = true;
@@ -151,7 +179,7 @@ LeftRightStatus LeftRightConsistencyMonitor::update(double dt, const WheelFricti
     }
     if (usable) {
       const double observed = 1.5 * 0.5 * k_sum / std::fabs(std::tan(slip_angle_front));
-      const double learn_gain = 1.0 - std::exp(-dt / config_.learning_time_constant_s);
+      const double learn_gain = learn_gain_(dt);
       bristle_stiffness_ += learn_gain * (observed - bristle_stiffness_);
       // A learned value far from the configured one is more likely a bad stretch than a new tyre.
       bristle_stiffness_ = std::fmin(std::fmax(bristle_stiffness_, 0.25 * config_.bristle_stiffness),

@@ -5,7 +5,10 @@
 namespace tyrefric::estimator::monitors {
 
 TieRodOffsetMonitor::TieRodOffsetMonitor(const TieRodOffsetConfig& config) noexcept
-    : config_(config), residual_debounce_(config.residual_persistence_s, config.clear_s) {}
+    : config_(config),
+      residual_gain_(config.residual_time_constant_s),
+      tracking_gain_(config.tracking_time_constant_s),
+      residual_debounce_(config.residual_persistence_s, config.clear_s) {}
 
 void TieRodOffsetMonitor::invalidate() noexcept {
   offset_ = 0.0;
@@ -34,9 +37,9 @@ TieRodOffsetStatus TieRodOffsetMonitor::update(double dt, double force, double v
     // tracker averages all straight samples until it has seen one time constant of them, so the
     // first estimate is not biased towards the initial zero.
     const double residual = force - offset_;
-    residual_ += (residual - residual_) * (1.0 - std::exp(-dt / config_.residual_time_constant_s));
+    residual_ += (residual - residual_) * residual_gain_(dt);
     straight_time_ += dt;
-    double gain = 1.0 - std::exp(-dt / config_.tracking_time_constant_s);
+    double gain = tracking_gain_(dt);
     if (straight_time_ > 0.0 && straight_time_ < config_.tracking_time_constant_s) gain = std::fmax(gain, dt / straight_time_);
     if (straight_time_ == 0.0) gain = 1.0;  // the very first straight sample
     offset_ += gain * (force - offset_);

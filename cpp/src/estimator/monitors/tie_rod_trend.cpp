@@ -5,7 +5,7 @@
 namespace tyrefric::estimator::monitors {
 
 TieRodTrendMonitor::TieRodTrendMonitor(const TieRodTrendConfig& config) noexcept
-    : config_(config), debounce_(config.persistence_s, config.clear_s) {}
+    : config_(config), gain_(config.filter_time_constant_s), debounce_(config.persistence_s, config.clear_s) {}
 
 void TieRodTrendMonitor::reset() noexcept {
   force_ = ay_ = swa_ = force_rate_ = ay_rate_ = swa_rate_ = residual_rate_ = 0.0;
@@ -27,7 +27,7 @@ bool TieRodTrendMonitor::update(double dt, double force, double ay, double steer
     }
     return debounce_.active();
   }
-  const double g = 1.0 - std::exp(-dt / config_.filter_time_constant_s);
+  const double g = gain_(dt);
   // First-order low-pass, then its backward difference low-passed again (a smoothed rate).
   auto track = [g, dt](double& value, double& rate, double x) noexcept {
     const double previous = value;

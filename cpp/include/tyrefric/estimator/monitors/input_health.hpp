@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "tyrefric/estimator/monitors/low_pass_gain.hpp"
 #include "tyrefric/estimator/monitors/monitors_config.hpp"
 
 namespace tyrefric::estimator::monitors {
@@ -50,6 +51,7 @@ class InputHealthMonitor {
     bool seen = false;
   };
   InputHealthConfig config_;
+  LowPassGain activity_gain_;
   std::array<Channel, kMaxChannels> channels_{};
   std::size_t count_;
   double t_last_ = 0.0, since_backwards_ = 1e300, since_gap_ = 1e300;

@@ -7,6 +7,7 @@
 // abs_tolerance + rel_tolerance |ay| for `persistence_s`. It cannot say which signal is wrong,
 // so both wheels are affected. Not an estimator of any of them.
 #include "tyrefric/estimator/monitors/debounce.hpp"
+#include "tyrefric/estimator/monitors/low_pass_gain.hpp"
 #include "tyrefric/estimator/monitors/monitors_config.hpp"
 
 namespace tyrefric::estimator::monitors {
@@ -22,6 +23,7 @@ class KinematicConsistencyMonitor {
 
  private:
   KinematicConsistencyConfig config_;
+  LowPassGain gain_;
   double vy_ = 0.0, residual_ = 0.0, ay_ = 0.0;
   bool started_ = false;
   Debounce debounce_;

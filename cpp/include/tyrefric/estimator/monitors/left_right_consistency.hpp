@@ -22,6 +22,7 @@
 // small, no valid aligning moments) is reported as inconsistent: an unexplained disagreement is
 // treated as a fault, not as a surface.
 #include "tyrefric/estimator/monitors/debounce.hpp"
+#include "tyrefric/estimator/monitors/low_pass_gain.hpp"
 #include "tyrefric/estimator/monitors/monitors_config.hpp"
 
 namespace tyrefric::estimator::monitors {
@@ -67,6 +68,7 @@ class LeftRightConsistencyMonitor {
 
  private:
   LeftRightConsistencyConfig config_;
+  LowPassGain filter_gain_, score_gain_, learn_gain_;
   double adhesion_min_;
   double mu_[2] = {0.0, 0.0}, age_[2] = {1e300, 1e300};
   bool seen_[2] = {false, false};

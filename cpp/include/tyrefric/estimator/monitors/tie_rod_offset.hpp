@@ -9,6 +9,7 @@
 // faster than the tracker). It cannot see an offset change during a long corner: that is what the
 // left/right consistency monitor is for. Not a tyre model, not a calibration of the sensitivity.
 #include "tyrefric/estimator/monitors/debounce.hpp"
+#include "tyrefric/estimator/monitors/low_pass_gain.hpp"
 #include "tyrefric/estimator/monitors/monitors_config.hpp"
 
 namespace tyrefric::estimator::monitors {
@@ -37,6 +38,7 @@ class TieRodOffsetMonitor {
 
  private:
   TieRodOffsetConfig config_;
+  LowPassGain residual_gain_, tracking_gain_;
   double offset_ = 0.0, residual_ = 0.0, straight_time_ = 0.0;
   Debounce residual_debounce_;
   TieRodOffsetStatus status_;

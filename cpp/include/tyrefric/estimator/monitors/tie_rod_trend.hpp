@@ -10,6 +10,7 @@
 // tyre: a genuinely changing surface changes F at constant ay too, but a step (over in one
 // filter time), not a sustained trend.
 #include "tyrefric/estimator/monitors/debounce.hpp"
+#include "tyrefric/estimator/monitors/low_pass_gain.hpp"
 #include "tyrefric/estimator/monitors/monitors_config.hpp"
 
 namespace tyrefric::estimator::monitors {
@@ -25,6 +26,7 @@ class TieRodTrendMonitor {
 
  private:
   TieRodTrendConfig config_;
+  LowPassGain gain_;
   double force_ = 0.0, ay_ = 0.0, swa_ = 0.0;           // low-passed values
   double force_rate_ = 0.0, ay_rate_ = 0.0, swa_rate_ = 0.0;
   double residual_rate_ = 0.0;
