@@ -14,12 +14,14 @@ from __future__ import annotations
 import os
 import pathlib
 from dataclasses import dataclass, field
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
+from typing import TYPE_CHECKING, Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
-import pandas as pd
 
 from tyrefric import _core
+
+if TYPE_CHECKING:  # pandas is imported where a DataFrame is made: `import tyrefric` stays light
+    import pandas as pd
 
 _can = _core.can
 
@@ -106,6 +108,8 @@ def expected_checksum(kind: str, payload: bytes, checksum_byte: int, counter: in
 
 def _frame_table(result: Mapping[str, Any], dbc: Dbc, t_ns: np.ndarray, bus: np.ndarray,
                  bus_names: List[str]) -> pd.DataFrame:
+    import pandas as pd
+
     message = np.asarray(result["message"])
     values = np.asarray(result["values"])
     keep = message >= 0
@@ -137,6 +141,8 @@ def read_candump(path: PathLike, dbc: Union[DbcLike, Mapping[str, DbcLike]], str
     (NaN where a multiplexed signal is absent). ``df.attrs["stats"]`` holds the reader's
     counters, bad lines with their numbers, and unknown-id / short-frame counts.
     """
+    import pandas as pd
+
     path = os.fspath(path)
     if isinstance(dbc, Mapping):
         frames = _can.read_candump_frames(path, strict)
@@ -205,6 +211,8 @@ def decode(frames: Union[Mapping[str, Any], pd.DataFrame, Iterable[Any]], dbc: D
     sequence of bytes, optional ``extended``, ``length``, ``kind``, ``t_ns``, ``bus``) or an
     iterable of python-can ``Message`` objects.
     """
+    import pandas as pd
+
     one = load_dbc(dbc)
     if not isinstance(frames, (Mapping, pd.DataFrame)):
         frames = frames_from_messages(frames)

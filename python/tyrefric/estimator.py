@@ -123,4 +123,5 @@ class Estimator:
             except (TypeError, ValueError) as e:
                 raise TypeError(f"input column {c!r}: expected numbers ({e})") from None
         out = self._core.run(columns)
-        return pd.DataFrame({name: out[name] for name in OUTPUT_COLUMNS}, index=samples.index)
+        # The arrays are new and owned by the result: no copy into consolidated blocks.
+        return pd.DataFrame({name: out[name] for name in OUTPUT_COLUMNS}, index=samples.index, copy=False)

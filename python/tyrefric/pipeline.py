@@ -24,14 +24,16 @@ from __future__ import annotations
 
 import os
 import pathlib
-from typing import Any, Callable, Dict, Iterable, Iterator, List, Mapping, Optional, Tuple, Union
+from typing import TYPE_CHECKING, Any, Callable, Dict, Iterable, Iterator, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
-import pandas as pd
 
 from tyrefric import _core
 from tyrefric.config import EstimatorConfig, load_config
 from tyrefric.estimator import OUTPUT_COLUMNS
+
+if TYPE_CHECKING:  # pandas is imported where a DataFrame is made: `import tyrefric` stays light
+    import pandas as pd
 
 PathLike = Union[str, "os.PathLike[str]"]
 ConfigLike = Union[EstimatorConfig, PathLike, None]
@@ -56,6 +58,8 @@ def _config(config: ConfigLike) -> EstimatorConfig:
 
 
 def _frame(out: Mapping[str, Any], first_frame_ns: Optional[int] = None) -> pd.DataFrame:
+    import pandas as pd
+
     df = pd.DataFrame({name: out[name] for name in OUTPUT_COLUMNS})
     df["stale_signals"] = out["stale_signals"]
     stats = dict(out["stats"])
