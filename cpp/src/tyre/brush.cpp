@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace tyrefric::tyre {
 namespace {
@@ -51,6 +53,22 @@ double trail_over_length_from_adhesion(double adhesion_fraction) noexcept {
   return l * l * l / (1.0 + l + l * l);
 }
 
+namespace {
+// cbrt to about 1e-6 (relative), for the solver's start only: the exponent divided by three in
+// the bits, then two Newton steps on y^3 = x (a fraction of libm's cbrt). Positive normal x
+// well above the underflow limit; the caller uses std::cbrt otherwise.
+double rough_cbrt(double x) noexcept {
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  bits = bits / 3 + 0x2A9F7893782DA1CEull;
+  double y;
+  std::memcpy(&y, &bits, sizeof y);
+  y -= (y * y * y - x) / (3.0 * y * y);
+  y -= (y * y * y - x) / (3.0 * y * y);
+  return y;
+}
+}  // namespace
+
 namespace detail {
 AdhesionSolution solve_adhesion_from_trail(double trail_over_length) noexcept {
   if (!finite(trail_over_length) || trail_over_length <= 0.0) return {0.0, 0};
@@ -64,7 +82,7 @@ AdhesionSolution solve_adhesion_from_trail(double trail_over_length) noexcept {
   constexpr double kCubic = 0.43916632017896;  // (1 - s1 - s1^2/3) / s1^3, s1 = cbrt(1/3)
   // A Newton step this small (relative) leaves an error of order its square: below round-off.
   constexpr double kStepTolerance = 1e-9;
-  const double s = std::cbrt(rho);
+  const double s = rho > 1e-290 ? rough_cbrt(rho) : std::cbrt(rho);
   double l = std::min(1.0, s + s * s * (1.0 / 3.0 + kCubic * s));
   double lo = 0.0, hi = 1.0;
   int iter = 0;

@@ -54,7 +54,9 @@ TEST(Brush, AdhesionFromTrailIsNewtonFastAndRoundOffExact) {
   };
   for (int i = 1; i < 2000; ++i) check(trail_over_length_from_adhesion(i / 2000.0));
   for (int i = 1; i < 2000; ++i) check(i / 6000.0);
-  for (double rho : {1e-300, 1e-100, 1e-20, 1e-8, 1.0 / 3.0 - 1e-12, std::nextafter(1.0 / 3.0, 0.0)}) check(rho);
+  for (double rho : {1e-310, 1e-300, 1e-289, 1e-100, 1e-20, 1e-8, 1.0 / 3.0 - 1e-12, std::nextafter(1.0 / 3.0, 0.0)}) {
+    check(rho);
+  }
   EXPECT_LE(worst, 5) << "polynomial evaluations";
   EXPECT_EQ(adhesion_from_trail(trail_over_length_from_adhesion(0.85)),
             detail::solve_adhesion_from_trail(trail_over_length_from_adhesion(0.85)).adhesion_fraction);
