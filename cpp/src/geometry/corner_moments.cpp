@@ -25,7 +25,8 @@ CornerKinematics::CornerKinematics(const SuspensionHardPoints& points, Side side
         mirror * vertical_.reset_aligning_moment * pose.axis.z();
     bool valid = false;
     bool extrapolated = false;
-    const double lever = lever_arm(pose, 0.0, vertical_.reset_arm_angle, &valid, &extrapolated);
+    const double lever = lever_arm(pose, axis().steer_rotation(pose, 0.0), 0.0, vertical_.reset_arm_angle, &valid,
+                                   &extrapolated);
     if (!valid || std::fabs(lever) < kMinLeverArm) {
       throw std::invalid_argument(std::string("suspension.") + to_string(side) +
                                   ": the tie-rod lever straight ahead at the reset arm angle " +
@@ -36,15 +37,15 @@ CornerKinematics::CornerKinematics(const SuspensionHardPoints& points, Side side
   }
 }
 
-double CornerKinematics::lever_arm(const SteeringAxisPose& pose, double steer, double arm_angle, bool* valid,
-                                   bool* extrapolated) const noexcept {
+double CornerKinematics::lever_arm(const SteeringAxisPose& pose, const Eigen::Matrix3d& steer_rotation, double steer,
+                                   double arm_angle, bool* valid, bool* extrapolated) const noexcept {
   if (lever_table_) {
     const auto l = lever_table_->lookup(steer, arm_angle, axis().side());
     *extrapolated = l.extrapolated;
     *valid = true;
     return l.lever_arm;
   }
-  const TieRodPose rod = rod_.pose(pose, steer);
+  const TieRodPose rod = rod_.pose(pose, steer_rotation);
   *extrapolated = false;
   *valid = rod.valid;
   return rod.lever_arm;
@@ -53,12 +54,13 @@ double CornerKinematics::lever_arm(const SteeringAxisPose& pose, double steer, d
 CornerMoments CornerKinematics::external_moments(double fy, double fz, double steer, double arm_angle) const noexcept {
   CornerMoments m;
   const SteeringAxisPose pose = axis().pose(arm_angle);
+  const Eigen::Matrix3d steer_rotation = axis().steer_rotation(pose, steer);  // one sincos for both points
   m.caster_angle = pose.caster;
   m.kingpin_angle = pose.kingpin;
   m.axis_vertical = pose.axis.z();
-  m.lever_arm = lever_arm(pose, steer, arm_angle, &m.valid, &m.lever_extrapolated);
+  m.lever_arm = lever_arm(pose, steer_rotation, steer, arm_angle, &m.valid, &m.lever_extrapolated);
   m.valid = m.valid && std::fabs(m.lever_arm) >= kMinLeverArm && pose.axis.z() >= kMinAxisVertical;
-  const WheelPose wheel = axis().wheel(pose, steer);
+  const WheelPose wheel = axis().wheel(pose, steer_rotation);
   m.caster = moment_about_axis(pose, wheel.contact, fy * wheel.lateral);  // docs/method.md 3, caster part
   if (vertical_.mode != VerticalLoadMoment::none) {
     m.vertical = moment_about_axis(pose, wheel.contact, Eigen::Vector3d(0.0, 0.0, fz));

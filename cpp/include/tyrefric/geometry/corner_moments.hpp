@@ -77,8 +77,8 @@ class CornerKinematics {
   TieRodGeometry rod_;
   std::optional<LeverArmTable> lever_table_;
   VerticalLoadMomentModel vertical_;
-  double lever_arm(const SteeringAxisPose& pose, double wheel_steer_angle, double arm_angle, bool* valid,
-                   bool* extrapolated) const noexcept;
+  double lever_arm(const SteeringAxisPose& pose, const Eigen::Matrix3d& steer_rotation, double wheel_steer_angle,
+                   double arm_angle, bool* valid, bool* extrapolated) const noexcept;
 
   double reset_tie_rod_force_ = 0.0;  // true tie-rod force at the piezo reset (relative_to_reset) [N]
 };

@@ -66,12 +66,19 @@ class SteeringAxisGeometry {
   // wheel is steered by `wheel_steer_angle` [rad, > 0 turns left] about the steering axis.
   Eigen::Vector3d upright_point(const SteeringAxisPose& pose, const Eigen::Vector3d& design_point,
                                 double wheel_steer_angle) const noexcept;
+  // The same with the steering rotation of steer_rotation(pose, angle), built once for several
+  // points of one sample (the same numbers: Eigen applies an AngleAxis as this matrix).
+  Eigen::Vector3d upright_point(const SteeringAxisPose& pose, const Eigen::Vector3d& design_point,
+                                const Eigen::Matrix3d& steer_rotation) const noexcept;
+  Eigen::Matrix3d steer_rotation(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept;
 
   // The wheel under bump and steer: its centre and spin axis turn with the upright; the ground
   // forces act at the lowest point of its circle, not at the design contact point carried
   // rigidly (which leaves the ground when the wheel turns about an inclined axis), and the
   // tyre's Fy acts along the wheel's lateral direction, not the body's y (docs/method.md 3).
   WheelPose wheel(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept;
+  // The same with the steering rotation built once (steer_rotation).
+  WheelPose wheel(const SteeringAxisPose& pose, const Eigen::Matrix3d& steer_rotation) const noexcept;
 
   // Contact point under bump and steer: wheel(pose, steer).contact (docs/method.md 3).
   Eigen::Vector3d contact_point(const SteeringAxisPose& pose, double wheel_steer_angle) const noexcept;
