@@ -6,8 +6,8 @@
 
 namespace tyrefric::estimator {
 namespace {
-constexpr double kUpperSigmas = 2.0;  // how much longer a trail the upper end of a sample's mu allows
-constexpr double kUnboundedStdFraction = 0.5;  // sigma of a sample whose upper end is unbounded, of its mu [-]
+constexpr double kUpperSigmas = 1.0;  // how much longer a trail the upper end of a sample's mu allows
+constexpr double kUnboundedStdFraction = 0.25;  // sigma of a sample whose upper end is unbounded, of its mu [-]
 }  // namespace
 
 WheelInversion::WheelInversion(const EstimatorConfig& config)

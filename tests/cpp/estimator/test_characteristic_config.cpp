@@ -164,10 +164,10 @@ TEST(CharacteristicConfig, BrushInversionThroughTheConfigIsBitIdenticalToTheClos
           EXPECT_EQ(w.mu_potential, b.mu_potential_fy);
           // sigma: the linearised one, widened to half the distance to the mu a trail 2 sigma
           // longer gives, or to half the value where that longer trail is already full adhesion.
-          const auto up = tyre::brush_invert(fy, mz + std::copysign(2.0 * sigma.mz, mz), fz, a, 0.0, sigma, limits);
+          const auto up = tyre::brush_invert(fy, mz + std::copysign(1.0 * sigma.mz, mz), fz, a, 0.0, sigma, limits);
           const bool bounded = up.regime == tyre::InversionRegime::partial_sliding ||
                                up.regime == tyre::InversionRegime::full_sliding;
-          const double upper = bounded ? (up.mu_potential_fy - b.mu_potential_fy) / 2.0 : 0.5 * b.mu_potential_fy;
+          const double upper = bounded ? (up.mu_potential_fy - b.mu_potential_fy) / 1.0 : 0.25 * b.mu_potential_fy;
           EXPECT_EQ(w.mu_potential_std, std::fmax(b.mu_potential_std, upper));
           EXPECT_GE(w.mu_potential_std, b.mu_potential_std);
           ++observable;
@@ -200,10 +200,10 @@ TEST(CharacteristicConfig, TableConfigIsTheInversionTheEstimatorUses) {
         EXPECT_EQ(w.mu_used, r.mu_used);
         if (w.observable) {
           EXPECT_EQ(w.mu_potential, r.mu_potential_fy);
-          const auto up = table.invert(fy, mz + std::copysign(2.0 * sigma.mz, mz), fz, a, 0.0, sigma, limits);
+          const auto up = table.invert(fy, mz + std::copysign(1.0 * sigma.mz, mz), fz, a, 0.0, sigma, limits);
           const bool bounded = up.regime == tyre::InversionRegime::partial_sliding ||
                                up.regime == tyre::InversionRegime::full_sliding;
-          const double upper = bounded ? (up.mu_potential_fy - r.mu_potential_fy) / 2.0 : 0.5 * r.mu_potential_fy;
+          const double upper = bounded ? (up.mu_potential_fy - r.mu_potential_fy) / 1.0 : 0.25 * r.mu_potential_fy;
           EXPECT_EQ(w.mu_potential_std, std::fmax(r.mu_potential_std, upper));
           EXPECT_TRUE(std::isfinite(w.mu_potential) && w.mu_potential > 0.0);
           ++observable;
