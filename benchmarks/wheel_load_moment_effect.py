@@ -8,7 +8,7 @@ wheel-load moment in the truth and without it. Reported per tyre and drive set: 
 flags_fl / flags_fr) is clear and the true utilisation >= 0.3.
 
     python benchmarks/wheel_load_moment_effect.py [--drives steady_high_mu,steady_low_mu,...]
-        [--chassis ideal|realistic] [--duration 6]
+        [--chassis ideal|realistic] [--duration 6] [--chain piezo|strain_gauge]
 
 Every estimator wheel-load-moment mode is run on the same drives, so the matched pairs
 (truth without - estimator none; truth with - estimator relative_to_reset, the piezo chain's
@@ -59,6 +59,10 @@ def main(argv=None) -> int:
                     help="ideal (default): no toe, compliance steer, ratio error, relaxation or sensor biases; "
                          "realistic: the bundled sim config")
     ap.add_argument("--duration", type=float, default=None, help="seconds per drive (default: the scenario's)")
+    ap.add_argument("--chain", choices=("piezo", "strain_gauge"), default="piezo",
+                    help="the truth's tie-rod chain: piezo (zeroed at its reset; the bundled car) or strain_gauge "
+                         "(absolute: the pairs without/none and with/absolute are then matched exactly, no reset "
+                         "state to model)")
     ap.add_argument("--config", default=str(tyrefric.default_config_path()), help="estimator config to calibrate")
     args = ap.parse_args(argv)
     import tomlkit
@@ -68,6 +72,7 @@ def main(argv=None) -> int:
         base = base.ideal_car()
     drives = args.drives.split(",")
     print(f"estimator config {args.config} calibrated on each truth tyre's own .tir; chassis {args.chassis}; "
+          f"tie-rod chain {args.chain}; "
           f"drives {', '.join(drives)}")
     print("median |mu_potential - mu| [-] (samples), estimator vertical_load_moment = none / relative_to_reset / absolute")
     print(f"{'truth tyre':<24} {'truth moment':<13} " + " ".join(f"{m:>22}" for m in MODES))
@@ -88,7 +93,7 @@ def main(argv=None) -> int:
                 errs = {mode: [] for mode in MODES}
                 for drive in drives:
                     sim = simulate(drive, base.with_truth_tyre(tir), duration_s=args.duration,
-                                   wheel_load_moment=moment)
+                                   wheel_load_moment=moment, tie_rod_chain=args.chain)
                     for mode in MODES:
                         # A fresh estimator per drive (its state would carry the previous drive's time base).
                         errs[mode].append(errors(sim, tyrefric.Estimator(configs[mode]).run(sim.sensors)))
