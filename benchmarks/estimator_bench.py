@@ -97,9 +97,10 @@ def _rotate(axis, angle, v):
     return v * c + np.cross(axis, v) * s + axis * np.sum(axis * v, axis=1, keepdims=True) * (1 - c)
 
 
-def numpy_corner(points, arm_angle, steer, reset=None):
+def numpy_corner(points, arm_angle, steer, side):
     """Per unit tie-rod force and per unit Fy / Fz: (lever arm, caster arm, vertical arm, e_z)
-    about the steering axis (docs/method.md 3), and the reset moment of the vertical load."""
+    about the steering axis (docs/method.md 3): forces at the lowest point of the steered, jounced
+    wheel, Fy along the wheel's lateral direction."""
     P = {k: np.asarray(v, float) for k, v in points.items()}
     n = arm_angle.size
     pivot = _unit(P["control_arm_front_bush"] - P["control_arm_rear_bush"])
@@ -113,11 +114,20 @@ def numpy_corner(points, arm_angle, steer, reset=None):
     q_axis = np.where(sin_q[:, None] > 1e-15, k / np.maximum(sin_q, 1e-300)[:, None], np.array([1.0, 0, 0]))
     q_angle = np.arctan2(sin_q, e @ e0)
 
-    def upright(x):
-        offset = _rotate(q_axis, q_angle, np.tile(x - P["lower_ball_joint"], (n, 1)))
-        return a2 + _rotate(e, steer, offset)
+    def turn(v):
+        return _rotate(e, steer, _rotate(q_axis, q_angle, np.tile(v, (n, 1))))
 
-    c = upright(P["contact_patch_centre"])
+    def upright(x):
+        return a2 + turn(x - P["lower_ball_joint"])
+
+    ez = np.array([0.0, 0.0, 1.0])
+    radial = P["wheel_centre"] - P["contact_patch_centre"]
+    spin = turn(_unit(np.cross(radial, np.array([1.0, 0.0, 0.0]))[None, :])[0] * (1.0 if side == "left" else -1.0))
+    down = _unit(ez - np.sum(spin * ez, axis=1, keepdims=True) * spin)
+    c = upright(P["wheel_centre"]) - np.linalg.norm(radial) * down
+    heading = np.cross(spin, ez) * (1.0 if side == "left" else -1.0)
+    heading[:, 2] = 0.0
+    lateral = np.cross(ez, _unit(heading))
     s = upright(P["steering_arm_ball_joint"])
     r0 = P["rack_inner_joint"]
     length = np.linalg.norm(P["steering_arm_ball_joint"] - r0)
@@ -128,12 +138,12 @@ def numpy_corner(points, arm_angle, steer, reset=None):
     u = (s - rack) / length
     lever = np.sum(e * np.cross(s - a2, u), axis=1)  # the moment the tie rod supports per newton
     arm_c = c - a2
-    caster = np.sum(e * np.cross(arm_c, np.array([0.0, 1.0, 0.0])), axis=1)
-    vertical = np.sum(e * np.cross(arm_c, np.array([0.0, 0.0, 1.0])), axis=1)
+    caster = np.sum(e * np.cross(arm_c, lateral), axis=1)
+    vertical = np.sum(e * np.cross(arm_c, ez), axis=1)
     return lever, caster, vertical, e[:, 2]
 
 
-def numpy_inversion(fy, mz, fz, a, t):
+def numpy_inversion(fy, mz, fz, a, t, upper_end=True):
     """Brush inversion of one sample (docs/method.md 6) with the model error in sigma.
 
     Returns (adhesion fraction, mu_potential_fy output, mu if observable else None, sigma, model
@@ -178,6 +188,10 @@ def numpy_inversion(fy, mz, fz, a, t):
         mu = abs(fy) / (fz * (1 - lam**3))
         sigma = mu * rel(sig_fy, sig_mz, sd["wheel_load"], sd["half_length"])
         model = mu * rel(mod_fy, mod_mz, 0.0, 0.0)
+    if upper_end:
+        # The upper end of the sample's interval: a trail one sigma longer (docs/method.md 6).
+        up = numpy_inversion(fy, mz + math.copysign(sig_mz, mz), fz, a, t, upper_end=False)
+        sigma = max(sigma, up[1] - mu if up[1] > 0.0 else 0.25 * mu)
     observable = mu_used >= t["min_mu_used"] and math.isfinite(sigma)
     return lam, mu, mu if observable else None, sigma, model, mu_used, sig_fy / fz, False
 
@@ -276,11 +290,15 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
     geo = {}
     for w, side in (("fl", "left"), ("fr", "right")):
         points = d["suspension"][side]
-        lever, caster, vertical, ez = numpy_corner(points, arm[w], delta)
-        reset_arm = np.array([t["vertical_load_reset_arm_angle"]])
-        _, _, v0, _ = numpy_corner(points, reset_arm, np.zeros(1))
-        geo[w] = (df[f"tie_rod_force_{w}"].to_numpy() * lever, caster, vertical * fz[w] - v0[0] * t[
-            "vertical_load_reset_load"], ez, np.interp(fz[w], foot["fz"], foot["values"]))
+        lever, caster, vertical, ez = numpy_corner(points, arm[w], delta, side)
+        # The piezo zero as a force (docs/method.md 3): the wheel load's moment and the tyre's own
+        # straight-ahead forces at the reset (left tyre; the right one mirrored), over the lever then.
+        l0, c0, v0, ez0 = numpy_corner(points, np.array([t["vertical_load_reset_arm_angle"]]), np.zeros(1), side)
+        mirror = 1.0 if side == "left" else -1.0
+        reset_force = (v0[0] * t["vertical_load_reset_load"] + mirror * t["vertical_load_reset_lateral_force"] * c0[0]
+                       + mirror * t["vertical_load_reset_aligning_moment"] * ez0[0]) / l0[0]
+        geo[w] = ((df[f"tie_rod_force_{w}"].to_numpy() + reset_force) * lever, caster, vertical * fz[w], ez,
+                  np.interp(fz[w], foot["fz"], foot["values"]))
 
     # The recursive part, one sample at a time: the split uses each wheel's fused estimate.
     fusion = [_Fusion(t["fusion"]), _Fusion(t["fusion"])]
