@@ -362,19 +362,18 @@ def covering_loads(valid_min_n: float, valid_max_n: float) -> List[float]:
 
 def _run(args: argparse.Namespace) -> int:
     loads = [float(v) for v in args.loads.split(",")] if args.loads else None
+    from tyrefric.config import load_config
+
+    config = load_config(args.config).to_dict()
     if loads is None and pathlib.Path(args.data).suffix.lower() == ".tir":
         # Default grid: the estimator needs the table over the config's valid wheel-load range.
-        from tyrefric.config import load_config
-
-        valid = load_config(args.config).to_dict()["sensors"]["wheel_load"]["valid"]
+        valid = config["sensors"]["wheel_load"]["valid"]
         loads = covering_loads(valid[0], valid[1])
     scalings = [float(v) for v in args.friction_scalings.split(",")]
     result = calibrate_source(args.data, loads, scalings, scaling_coefficients=parse_scaling(args.tir_scaling),
                               points=args.points, mu_tolerance=args.mu_tolerance, min_slope=args.min_slope)
     print(result.summary())
-    from tyrefric.config import load_config
-
-    estimator = load_config(args.config).to_dict()["estimator"]
+    estimator = config["estimator"]
     reset = None
     if estimator["vertical_load_moment"] == "relative_to_reset":
         # What the piezo chain's zero removes includes the tyre's own straight-ahead forces.

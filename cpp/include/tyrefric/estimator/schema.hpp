@@ -51,7 +51,7 @@
   X(fy, "N", nullptr, "lateral force (bicycle model, shared by slip angle or by load)")                  \
   X(mz_total, "N m", nullptr, "moment about the steering axis from the tie rod")                         \
   X(mz_caster, "N m", nullptr, "caster moment")                                                          \
-  X(mz_vertical, "N m", nullptr, "wheel-load moment at C (0 unless enabled)")                            \
+  X(mz_vertical, "N m", nullptr, "absolute wheel-load moment at the contact point")                      \
   X(mz_pneumatic, "N m", nullptr, "pneumatic moment about the steering axis")                            \
   X(mz_tyre, "N m", nullptr, "aligning moment Mz")                                                       \
   X(caster, "rad", nullptr, "caster angle")                                                              \
