@@ -345,10 +345,12 @@ TEST(LiveLoop, NoAllocationInTheLoopOverTheSeam) {
   const long before = tyrefric::testing::allocation_count();
   for (std::size_t k = 0; k < raw.size(); ++k) {
     ASSERT_EQ(::send(writers[raw_bus[k]], &raw[k], sizeof raw[k], 0), static_cast<ssize_t>(sizeof raw[k]));
-    if (k % 16 == 15) h.now += kMs, h.step(loop, *reader);
+    // The frames carry the kernel's software stamps (CLOCK_REALTIME at send): the loop's clock must
+    // not fall behind them on a loaded machine, or the grid sees frames from its future.
+    if (k % 16 == 15) h.now = std::max(h.now + kMs, realtime_ns()), h.step(loop, *reader);
   }
   close(writers[h.bus("can1")]);  // a link lost in the loop
-  for (int k = 0; k < 20; ++k) h.now += kMs, h.step(loop, *reader);
+  for (int k = 0; k < 20; ++k) h.now = std::max(h.now + kMs, realtime_ns()), h.step(loop, *reader);
   const long during = tyrefric::testing::allocation_count() - before;
   EXPECT_EQ(during, 0) << "heap allocations in the live loop";
   EXPECT_EQ(reader->health(h.bus("can1")).link, can::LinkState::gone);
