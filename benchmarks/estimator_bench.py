@@ -150,8 +150,9 @@ def numpy_inversion(fy, mz, fz, a, t, upper_end=True):
     sigma, mu_used, sigma of mu_used, trail sign inconsistent)."""
     sd, me = t["input_std"], t["model_error"]
     sig_fy = math.hypot(sd["lateral_force"], me["lateral_force_relative"] * abs(fy))
-    sig_mz = math.hypot(sd["aligning_moment"], me["trail_relative"] * abs(mz))
-    mod_fy, mod_mz = me["lateral_force_relative"] * abs(fy), me["trail_relative"] * abs(mz)
+    mod_fy = me["lateral_force_relative"] * abs(fy)
+    mod_mz = math.hypot(me["trail_relative"] * abs(mz), math.hypot(me["aligning_moment"], me["reset_moment"]))
+    sig_mz = math.hypot(sd["aligning_moment"], mod_mz)
     mu_used = abs(fy) / fz
     none = (1.0, 0.0, None, 0.0, 0.0, mu_used, sig_fy / fz, False)
     if abs(fy) < t["min_lateral_force"]:
@@ -188,11 +189,17 @@ def numpy_inversion(fy, mz, fz, a, t, upper_end=True):
         mu = abs(fy) / (fz * (1 - lam**3))
         sigma = mu * rel(sig_fy, sig_mz, sd["wheel_load"], sd["half_length"])
         model = mu * rel(mod_fy, mod_mz, 0.0, 0.0)
+    bounded = True
     if upper_end:
-        # The upper end of the sample's interval: a trail one sigma longer (docs/method.md 6).
+        # The upper end of the sample's interval: a trail one sigma longer (docs/method.md 6);
+        # unbounded, the sample is a lower bound only.
         up = numpy_inversion(fy, mz + math.copysign(sig_mz, mz), fz, a, t, upper_end=False)
-        sigma = max(sigma, up[1] - mu if up[1] > 0.0 else 0.25 * mu)
-    observable = mu_used >= t["min_mu_used"] and math.isfinite(sigma)
+        bounded = up[1] > 0.0
+        upper = up[1] - mu if bounded else 0.25 * mu
+        sigma = max(sigma, upper)
+        if bounded and sig_mz > 0.0:
+            model = max(model, upper * mod_mz / sig_mz)
+    observable = mu_used >= t["min_mu_used"] and math.isfinite(sigma) and bounded
     return lam, mu, mu if observable else None, sigma, model, mu_used, sig_fy / fz, False
 
 
@@ -223,15 +230,17 @@ class _Fusion:
     def __init__(self, f):
         self.f = f
         self.mean, self.var, self.model, self.gated = f["initial_mu"], f["initial_std"] ** 2, 0.0, [0.0, 0.0, 0.0]
+        self.cusum, self.primed, self.updates, self.gated_count = [0.0, 0.0], False, 0, 0
 
     def std(self):
         return math.sqrt(self.var + self.model * self.model)
 
     def step(self, dt, ok, z, sigma, model):
+        """Returns "none", "accepted", "rejected", "reacquired" or "reopened"."""
         f = self.f
         self.var = min(self.var + f["process_noise_per_sqrt_s"] ** 2 * dt, 100.0)
         if not ok:
-            return
+            return "none"
         s = max(sigma, f["min_std"], 1e-6)
         rr = s * s
         kappa = min(0.9, -math.expm1(-3 * dt / f["follow_time_s"]))
@@ -239,26 +248,44 @@ class _Fusion:
         nu = z - self.mean
         m = min(max(model, 0.0), s)
         g = self.gated
-        if nu * nu > f["outlier_gate_sigma"] ** 2 * (self.var + rr):
+        gate = f["outlier_gate_sigma"]
+        reopened = False
+        if f["change_threshold_sigma"] > 0.0:
+            zn = min(max(nu / math.sqrt(self.var + rr), -gate), gate)
+            self.cusum[0] = max(0.0, self.cusum[0] + zn - f["change_drift_sigma"])
+            self.cusum[1] = max(0.0, self.cusum[1] - zn - f["change_drift_sigma"])
+            if max(self.cusum) > f["change_threshold_sigma"]:
+                self.var, self.model, self.primed, self.updates = max(self.var, f["initial_std"] ** 2), 0.0, False, 0
+                self.cusum[:] = [0.0, 0.0]
+                g[:] = [0.0, 0.0, 0.0]
+                self.gated_count = 0
+                reopened = True
+        if nu * nu > gate ** 2 * (self.var + rr):
             g[0] += dt
             g[1] += z / rr
             g[2] += 1 / rr
+            self.gated_count += 1
             if g[0] >= 0.5 * f["follow_time_s"]:
-                self.mean, self.var, self.model = g[1] / g[2], rr, m
+                self.mean, self.var, self.model, self.primed = g[1] / g[2], rr, m, True
+                self.updates, self.gated_count = self.gated_count, 0
                 g[:] = [0.0, 0.0, 0.0]
-            return
+                return "reacquired"
+            return "rejected"
         g[:] = [0.0, 0.0, 0.0]
+        self.gated_count = 0
         gain = self.var / (self.var + rr)
         self.mean += gain * nu
         self.var *= 1 - gain
-        self.model += kappa * (m - self.model)
+        self.model = self.model + kappa * (m - self.model) if self.primed else m
+        self.primed = True
+        self.updates += 1
+        return "reopened" if reopened else "accepted"
 
 
 def numpy_estimate(config, df: pd.DataFrame) -> dict:
     d, doc = config.to_dict(), benchmark_document()
     p, t, sensors = d["vehicle"], dict(d["estimator"]), d["sensors"]
     te = doc["estimator"]
-    t["model_error"] = te["model_error"]
     mu_max, k_lower = te["mu_max"], te["lower_bound_sigmas"]
     max_std = te["monitors"]["max_valid_std"]
     assert te["lateral_force_split"] == "slip_angle" and d["tyre"]["characteristic"] == "brush"
@@ -324,11 +351,13 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
             mirror = -1.0 if j else 1.0
             lam, mu_fy, mu, sigma, model, mu_used, used_std, sign_bad = numpy_inversion(
                 mirror * fy, mirror * mz, fz[w][i], a, t)
-            fusion[j].step(dt, not blocked[i] and mu is not None and mu <= mu_max + 3.0 * sigma, mu, sigma, model)
+            outcome = fusion[j].step(dt, not blocked[i] and mu is not None and mu <= mu_max + 3.0 * sigma, mu, sigma,
+                                     model)
             if not blocked[i] and not sign_bad:
                 lower = max(0.0, mu_used - k_lower * used_std)
                 fusion[j].mean = max(fusion[j].mean, min(lower, mu_max))
-            trusted[j] = not load_bad[i] and fusion[j].std() <= max_std and fusion[j].mean <= mu_max
+            trusted[j] = (not load_bad[i] and outcome != "rejected" and fusion[j].updates >= t["fusion"]["min_updates"]
+                          and fusion[j].std() <= max_std and fusion[j].mean <= mu_max)
             out[f"mz_tyre_{w}"][i], out[f"fy_{w}"][i], out[f"adhesion_fraction_{w}"][i] = mz, fy, lam
             out[f"mu_potential_fy_{w}"][i] = mu_fy
             out[f"mu_potential_{w}"][i], out[f"mu_potential_std_{w}"][i] = fusion[j].mean, fusion[j].std()

@@ -304,10 +304,16 @@ py::dict config_dict(const EstimatorConfig& c) {
   sd["lateral_force"] = e.input_std.lateral_force, sd["aligning_moment"] = e.input_std.aligning_moment;
   sd["wheel_load"] = e.input_std.wheel_load, sd["half_length"] = e.input_std.half_length;
   est["input_std"] = sd;
+  py::dict me;
+  me["lateral_force_relative"] = e.model_error.lateral_force_relative, me["trail_relative"] = e.model_error.trail_relative;
+  me["aligning_moment"] = e.model_error.aligning_moment, me["reset_moment"] = e.model_error.reset_moment;
+  est["model_error"] = me;
   py::dict f;
   f["initial_mu"] = e.fusion.initial_mu, f["initial_std"] = e.fusion.initial_std;
   f["process_noise_per_sqrt_s"] = e.fusion.process_noise_per_sqrt_s, f["outlier_gate_sigma"] = e.fusion.outlier_gate_sigma;
   f["follow_time_s"] = e.fusion.follow_time_s, f["min_std"] = e.fusion.min_std;
+  f["change_drift_sigma"] = e.fusion.change_drift_sigma, f["change_threshold_sigma"] = e.fusion.change_threshold_sigma;
+  f["min_updates"] = e.fusion.min_updates;
   est["fusion"] = f;
   py::dict tl;
   tl["enabled"] = e.trail_learner.enabled, tl["fz_bin_edges"] = e.trail_learner.fz_bin_edges;

@@ -101,12 +101,13 @@ def test_the_checked_in_scorecard_is_what_a_rerun_gives(tmp_path):
         same = (np.isnan(now) & np.isnan(doc)) | np.isclose(now, doc, rtol=1e-5, atol=1e-6)
         assert same.all(), f"{column}: rerun {now[~same]} vs docs/accuracy.csv {doc[~same]} -- rerun tyrefric accuracy"
     # The scorecard tells a good estimator from a bad one: on these drives the brush with a_eff = 3 t0
-    # is valid about as often as the calibrated characteristic, but its median error is more than
-    # twice as large (0.075 against 0.034), and on the worn tyre it is confidently wrong on a share
-    # (0.27) that the calibrated characteristic (0) is not.
+    # is valid more often than the calibrated characteristic, but its median error is more than
+    # 1.5 times as large (0.075 against 0.046 since the reset spread and the lower-bound-only
+    # samples; 0.075 against 0.034 before), and on the worn tyre it is confidently wrong on a share
+    # that the calibrated characteristic (0) is not.
     summary = card.summary().set_index(["config", "worn"])
     brush, calibrated = summary.loc[("brush_effective_trail", False)], summary.loc[("calibrated", False)]
-    assert calibrated["median_of_medians"] * 2 < brush["median_of_medians"]
+    assert calibrated["median_of_medians"] * 1.5 < brush["median_of_medians"]
     worn_brush, worn_calibrated = summary.loc[("brush_effective_trail", True)], summary.loc[("calibrated", True)]
     assert worn_brush["confidently_wrong"] > 0.1 > 10 * worn_calibrated["confidently_wrong"]
     assert not math.isnan(summary.loc[("calibrated", False), "coverage"])

@@ -59,7 +59,8 @@ def test_workflow_writes_config_copy_and_plot(workflow, tmp_path, capsys):
     original = tomllib.loads(CONFIG.read_text(encoding="utf-8"))
     assert _get(written, key) is not None
     if workflow == "characteristic":  # the piezo reset's straight-ahead tyre forces belong to the tyre
-        for k in ("vertical_load_reset_lateral_force_n", "vertical_load_reset_aligning_moment_nm"):
+        for k in ("vertical_load_reset_lateral_force_n", "vertical_load_reset_aligning_moment_nm",
+                  "vertical_load_reset_moment_std_nm"):
             assert isinstance(written["estimator"].pop(k), float) and k not in original["estimator"]
     assert written["vehicle"] == original["vehicle"] and written["estimator"] == original["estimator"]
     assert png.read_bytes()[:8] == PNG_SIGNATURE and png.stat().st_size > 5000

@@ -45,6 +45,10 @@ def _thesis_split(path):
         doc = tomllib.load(f)
     doc["estimator"]["lateral_force_split"] = "load"
     doc["estimator"]["model_error"] = {"lateral_force_relative": 0.0, "trail_relative": 0.0}
+    # Exact frames (the reset state is the calibrated one): no reset spread, a clean chain's
+    # sigma_Mz, so that samples at u 0.6 keep a bounded upper end (docs/method.md 6).
+    doc["estimator"].pop("vertical_load_reset_moment_std_nm", None)
+    doc["estimator"]["input_std"]["aligning_moment_nm"] = 0.5
     return tyrefric.config_from_mapping(doc, str(path))
 
 
@@ -62,14 +66,30 @@ def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys)
     del default["tyre"]["characteristic"], fresh["tyre"]["characteristic"]
     del default["tyre"]["cornering_stiffness"], fresh["tyre"]["cornering_stiffness"]
     # ... and, for the piezo chain, the tyre's straight-ahead forces at the reset load (what the
-    # chain's zero removes besides the wheel-load moment): the Magic Formula at zero slip.
-    reset_load = tyrefric.load_config(DATA / "golf_mk5_variant.toml").to_dict()["estimator"]["vertical_load_reset_load"]
+    # chain's zero removes besides the wheel-load moment): the Magic Formula at zero slip, on a
+    # surface of unknown friction (docs/method.md 3): the midpoint of the extreme reset moments
+    # M = c Fy0 + Mz0 over the characteristic's friction scalings, sigma = half-range / sqrt(3).
+    config = tyrefric.load_config(DATA / "golf_mk5_variant.toml")
+    reset_load = config.to_dict()["estimator"]["vertical_load_reset_load"]
     tyre = mf.load(mf.DEFAULT_PROPERTY_FILE, {"LTR": 0.5, "LRES": 0.5}).mounted_on("left")
-    straight = tyre.evaluate(np.array([0.0]), reset_load, 1.0)
+    pose = geometry.corner_moments(config, "left", 0.0, 1000.0, reset_load, 0.0,
+                                   vehicle.arm_angle_from_wheel_load(config, reset_load))
+    c = float(pose["mz_caster"]) / (float(pose["mz_pneumatic"]) / float(pose["mz_tyre"])) / 1000.0
+    forces = {}
+    for scaling in (0.3, 0.6, 1.0):
+        r = tyre.evaluate(np.array([0.0]), reset_load, scaling)
+        forces[scaling] = (float(r.fy[0]), float(r.mz[0]))
+    moment = {k: c * fy0 + mz0 for k, (fy0, mz0) in forces.items()}
+    lo, hi = min(moment, key=moment.get), max(moment, key=moment.get)
     est = fresh["estimator"]
-    assert est.pop("vertical_load_reset_lateral_force_n") == pytest.approx(float(straight.fy[0]), abs=1e-3)
-    assert est.pop("vertical_load_reset_aligning_moment_nm") == pytest.approx(float(straight.mz[0]), abs=1e-4)
-    assert abs(float(straight.mz[0])) > 1.0  # the residual torque the reset removes is real
+    assert est.pop("vertical_load_reset_lateral_force_n") == pytest.approx(
+        0.5 * (forces[lo][0] + forces[hi][0]), abs=2e-3)
+    assert est.pop("vertical_load_reset_aligning_moment_nm") == pytest.approx(
+        0.5 * (forces[lo][1] + forces[hi][1]), abs=2e-4)
+    assert est.pop("vertical_load_reset_moment_std_nm") == pytest.approx(
+        (moment[hi] - moment[lo]) / (2.0 * np.sqrt(3.0)), abs=2e-4)
+    assert abs(forces[1.0][1]) > 1.0  # the residual torque the reset removes is real
+    assert moment[hi] - moment[lo] > 1.0  # ... and it changes with the friction level
     assert fresh == default
 
 

@@ -31,6 +31,9 @@ def thesis_config():
     document = tyrefric.config.read_document()
     document["estimator"]["lateral_force_split"] = "load"
     document["estimator"]["model_error"] = {"lateral_force_relative": 0.0, "trail_relative": 0.0}
+    # The frames carry no noise: a clean chain's sigma_Mz, so that a sample's upper end (a trail
+    # one sigma longer, docs/method.md 6) stays bounded up to lambda 0.9 as with a good sensor.
+    document["estimator"]["input_std"]["aligning_moment_nm"] = 0.5
     return tyrefric.config_from_mapping(document, "thesis route")
 
 

@@ -89,7 +89,7 @@ def test_evaluate_statistics_against_a_hand_made_case(tmp_path, capsys):
 
 def test_demo_writes_logs_table_and_thesis_figures(tmp_path, capsys):
     """One drive at reduced duration through the demo: table, CSVs, candump log, four figures."""
-    assert cli.main(["demo", "-o", str(tmp_path), "--drives", "ramp_high_to_low", "--duration-scale", "0.65"]) == 0
+    assert cli.main(["demo", "-o", str(tmp_path), "--drives", "ramp_high_to_low", "--duration-scale", "0.8"]) == 0
     out = capsys.readouterr().out
     assert "chain:" in out and "ramp_high_to_low" in out and "follow_s" in out
     assert "0 bad lines, 0 time reversals" in out
@@ -101,7 +101,8 @@ def test_demo_writes_logs_table_and_thesis_figures(tmp_path, capsys):
     import tyrefric
 
     assert tyrefric.load_config(tmp_path / "config_calibrated.toml").to_dict()["tyre"]["characteristic"] == "table"
-    # 6.5 s: the left front enters the low-mu lane at about 6.1 s, so a surface change is timed
+    # 7.6 s: the left front enters the low-mu lane at about 6.1 s, so a surface change is timed
+    # (0.4 s after it, with 6.5 s, no estimator was valid yet: a fresh estimate needs 10 samples)
     assert summary["detection_delays_s"].astype(str).str.contains(r"\d").any()
     drive = tmp_path / "ramp_high_to_low"
     assert (drive / "can.log").stat().st_size > 100_000

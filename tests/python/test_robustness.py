@@ -18,14 +18,13 @@ import tyrefric
 from tyrefric import robustness as rb
 from tyrefric.sim.config import load_sim_config
 
-DRIVE = "steady_high_mu"
-# The left tie-rod faults corrupt only the left front wheel. On steady_high_mu that (inner) wheel's
-# estimate is never valid since the default's max_valid_std = 0.08 (its adhesion fraction is above
-# the observable range: trail_above_adhesion_limit), so the fault could neither add a valid error
-# nor newly raise estimate_invalid and the test would be vacuous. On steady_low_mu the left front
-# is valid for about half of the fault window (fault-free, ideal car), so the bounds bite there.
-DRIVE_FOR = {"tie_rod_offset_step": "steady_low_mu", "tie_rod_drift": "steady_low_mu",
-             "tie_rod_frozen": "steady_low_mu"}
+# The fault-free baseline must have valid estimates, or a fault could neither add a valid error
+# nor newly raise estimate_invalid and the test would be vacuous. On steady_high_mu neither front
+# wheel is valid any more (ideal car, MF truth: the inner wheel's adhesion is above the observable
+# range, and the outer wheel's samples at u ~ 0.45 bound mu only from below, docs/method.md 6),
+# so every fault runs on steady_low_mu, where the estimate is valid for about half of the window.
+DRIVE = "steady_low_mu"
+DRIVE_FOR: dict = {}
 FLAG_WITHIN_S = {"tie_rod_frozen": 0.6, "tie_rod_drift": 0.5}  # others: 0.3
 # tie_rod_frozen: 0.25-0.28 since issue 18's truth chain (the frozen value stays valid for the
 # 0.5 s stuck time while the true moment, now with the wheel-load term, keeps changing); was <= 0.1.

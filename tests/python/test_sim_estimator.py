@@ -130,10 +130,15 @@ def test_brush_truth_high_mu_default_declines_the_outer_wheel(brush_truth):
 # The per-sample sigma widened to the upper end of each sample's mu interval (docs/method.md 6)
 # re-measured: fr 13 % at -0.07 (footprint), never valid (effective trail): the inner wheel at
 # u 0.45 sits where the trail is nearly flat in u. None: no coverage required.
-HIGH_MU_COVERAGE = {("brush_footprint", "fr"): 0.08, ("brush_effective_trail", "fr"): None}
+# A sample whose upper end is unbounded now bounds mu only from below (docs/method.md 6), the
+# reset state's spread is in sigma_Mz and a fresh estimate needs 10 samples: high mu never valid
+# with either brush (fr 0 %); low mu fl 48 % / 47 % valid at +0.08, fr 94 % / 99 % at +0.05 / +0.03.
+COVERAGE_FLOORS = {("steady_high_mu", "brush_footprint", "fr"): None,
+                   ("steady_high_mu", "brush_effective_trail", "fr"): None,
+                   ("steady_low_mu", "brush_footprint", "fl"): 0.4, ("steady_low_mu", "brush_effective_trail", "fl"): 0.4}
 BIAS_BOUNDS = {
     ("steady_high_mu", "brush_footprint"): {"fl": None, "fr": 0.29},
-    ("steady_high_mu", "brush_effective_trail"): {"fl": 0.48, "fr": 0.26},
+    ("steady_high_mu", "brush_effective_trail"): {"fl": None, "fr": 0.26},
     ("steady_low_mu", "brush_footprint"): {"fl": 0.26, "fr": 0.22},
     ("steady_low_mu", "brush_effective_trail"): {"fl": 0.26, "fr": 0.18},
 }
@@ -148,7 +153,7 @@ def test_fused_potential_follows_mf_truth_within_the_brush_bias(closed_loop, nam
             limit = 0.1 if bound is None else 0.15  # with a bound, the valid samples are also checked
             assert e.coverage < limit, f"{name} {wheel}: the outer wheel valid {e.coverage:.0%} of the drive"
         else:
-            floor = HIGH_MU_COVERAGE.get((label, wheel), 0.5) if name == "steady_high_mu" else 0.5
+            floor = COVERAGE_FLOORS.get((name, label, wheel), 0.5)
             if floor is None and e.coverage == 0.0:
                 continue
             assert floor is None or e.coverage > floor, f"{name} {wheel}: fused estimate valid only {e.coverage:.0%}"
@@ -245,9 +250,11 @@ CALIBRATED_BOUNDS = {
 # minimum coverage (default 0.5); None: never valid (coverage < 0.03)
 # With the upper-end sigma (docs/method.md 6): ramp fl 25 % at -0.05, fr 18 % at +0.03; high mu
 # fr 7 % at -0.31; mu_split fr 87 % at +0.07; low mu fl 66 % at -0.02, fr 97 % at +0.02.
+# With lower-bound-only samples, the reset spread and min_updates: ramp fl never valid, fr 18 % at
+# +0.03; high mu fr never valid; low mu fl 54 % at -0.02, fr 99 % at +0.02; mu_split fr 99 % at +0.06.
 CALIBRATED_COVERAGE = {("steady_high_mu", "fl"): None, ("mu_split", "fl"): None,
-                       ("ramp_high_to_low", "fr"): 0.12, ("ramp_high_to_low", "fl"): 0.16,
-                       ("steady_high_mu", "fr"): 0.04}
+                       ("ramp_high_to_low", "fr"): 0.12, ("ramp_high_to_low", "fl"): None,
+                       ("steady_high_mu", "fr"): None, ("steady_low_mu", "fl"): 0.45}
 CONSISTENT_INPUTS = {("steady_low_mu", "fr"), ("mu_split", "fr")}
 
 

@@ -255,6 +255,10 @@ TuningConfig read_tuning(TableReader r) {
   t.vertical_load_moment.reset_lateral_force = r.number_in_or("vertical_load_reset_lateral_force_n", -5000.0, 5000.0, 0.0);
   t.vertical_load_moment.reset_aligning_moment =
       r.number_in_or("vertical_load_reset_aligning_moment_nm", -200.0, 200.0, 0.0);
+  // Its spread over the friction level of the reset's surface, which is not known (docs/method.md 3).
+  const double reset_moment_std = r.number_in_or("vertical_load_reset_moment_std_nm", 0.0, 100.0, 0.0);
+  t.model_error.reset_moment =
+      t.vertical_load_moment.mode == geometry::VerticalLoadMoment::relative_to_reset ? reset_moment_std : 0.0;
   t.lateral_force_split = r.choice_or("lateral_force_split", {"load", "slip_angle"}, "load") == "slip_angle"
                               ? LateralForceSplitMode::slip_angle
                               : LateralForceSplitMode::load;
@@ -263,6 +267,7 @@ TuningConfig read_tuning(TableReader r) {
   if (auto m = r.table_if("model_error")) {
     t.model_error.lateral_force_relative = m->number_in_or("lateral_force_relative", 0.0, 1.0, 0.0);
     t.model_error.trail_relative = m->number_in_or("trail_relative", 0.0, 1.0, 0.0);
+    t.model_error.aligning_moment = m->number_in_or("aligning_moment_nm", 0.0, 100.0, 0.0);
     m->finish();
   }
   {
@@ -281,6 +286,9 @@ TuningConfig read_tuning(TableReader r) {
     t.fusion.outlier_gate_sigma = f.number_in("outlier_gate_sigma", 1.0, 100.0);
     t.fusion.follow_time_s = f.positive("follow_time_s");
     t.fusion.min_std = f.number_in("min_std", 0.0, 1.0);
+    t.fusion.change_drift_sigma = f.number_in_or("change_drift_sigma", 0.0, 10.0, 0.5);
+    t.fusion.change_threshold_sigma = f.number_in_or("change_threshold_sigma", 0.0, 100.0, 0.0);
+    t.fusion.min_updates = static_cast<int>(f.number_in_or("min_updates", 0.0, 1e6, 0.0));
     f.finish();
   }
   if (auto l = r.table_if("trail_learner")) {

@@ -350,7 +350,9 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
 
   // A per-sample value beyond the physically possible is no measurement (docs/method.md 6).
   const bool plausible = inv.mu_potential <= config_.estimator.mu_max + 3.0 * inv.mu_potential_std;
-  const FusionOutcome outcome = w.fusion.step(dt, observable && plausible, inv.mu_potential, inv.mu_potential_std,
+  // A sample whose upper end is unbounded says only "at least": no value for the fusion.
+  const FusionOutcome outcome = w.fusion.step(dt, observable && plausible && inv.upper_bounded, inv.mu_potential,
+                                              inv.mu_potential_std,
                                               inv.mu_potential_model_std);
   // Bounds (docs/method.md 6): mu >= mu_used, so mu_used - k sigma is a lower bound from this sample
   // alone; the fused estimate is lifted to it. Only from a sample the monitors trust.
@@ -363,10 +365,18 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   }
   if (outcome == FusionOutcome::rejected) flags |= bit(Flag::outlier_rejected);
   if (outcome == FusionOutcome::reacquired) flags |= bit(Flag::fusion_reacquired);
-  if (outcome == FusionOutcome::accepted || outcome == FusionOutcome::reacquired) flags |= bit(Flag::measurement_accepted);
-  // Degrade to "unknown" rather than report a held number as valid: while a fault is active, or
-  // once the held estimate's sigma has grown beyond the configured limit.
-  if ((flags & fault_flags_) != 0 || !(w.fusion.std() <= config_.estimator.monitors.max_valid_std) ||
+  if (outcome == FusionOutcome::reopened) flags |= bit(Flag::surface_change);
+  if (outcome == FusionOutcome::accepted || outcome == FusionOutcome::reacquired || outcome == FusionOutcome::reopened) {
+    flags |= bit(Flag::measurement_accepted);
+  }
+  // Degrade to "unknown" rather than report a held number as valid: while a fault is active, once
+  // the held estimate's sigma has grown beyond the configured limit, or while this wheel's samples
+  // are being gated out (a change or a fault: either way the held value is in doubt).
+  // And not before min_updates samples have been taken since the estimate (re)started: a few
+  // samples (often a noise-made full-sliding one at the start) must not make it valid.
+  if ((flags & fault_flags_) != 0 || outcome == FusionOutcome::rejected ||
+      w.fusion.updates() < config_.estimator.fusion.min_updates ||
+      !(w.fusion.std() <= config_.estimator.monitors.max_valid_std) ||
       !(w.fusion.mean() <= config_.estimator.mu_max)) {
     flags |= bit(Flag::estimate_invalid);
   }

@@ -16,7 +16,10 @@ void FrictionFusion::reset() noexcept {
   mean_ = config_.initial_mu;
   variance_ = config_.initial_std * config_.initial_std;
   time_since_update_ = gated_time_ = gated_sum_ = gated_weight_ = 0.0;
-  model_std_ = 0.0;
+  gated_count_ = 0;
+  model_std_ = cusum_up_ = cusum_down_ = 0.0;
+  model_primed_ = false;
+  updates_ = 0;
 }
 
 double FrictionFusion::std() const noexcept { return std::sqrt(variance_ + model_std_ * model_std_); }
@@ -41,27 +44,52 @@ FusionOutcome FrictionFusion::step(double dt, bool has_measurement, double mu, d
 
   const double innovation = mu - mean_;
   const double gate = config_.outlier_gate_sigma;
+  bool reopened = false;
+  if (config_.change_threshold_sigma > 0.0) {
+    const double z = std::clamp(innovation / std::sqrt(variance_ + r), -gate, gate);
+    cusum_up_ = std::max(0.0, cusum_up_ + z - config_.change_drift_sigma);
+    cusum_down_ = std::max(0.0, cusum_down_ - z - config_.change_drift_sigma);
+    if (cusum_up_ > config_.change_threshold_sigma || cusum_down_ > config_.change_threshold_sigma) {
+      // The samples no longer scatter about the estimate: start again from the prior's
+      // uncertainty, so this and the next samples set the level (and sigma says "unknown" until then).
+      variance_ = std::max(variance_, config_.initial_std * config_.initial_std);
+      model_std_ = 0.0;
+      model_primed_ = false;
+      updates_ = 0;
+      cusum_up_ = cusum_down_ = 0.0;
+      gated_time_ = gated_sum_ = gated_weight_ = 0.0;
+      gated_count_ = 0;
+      reopened = true;
+    }
+  }
   if (innovation * innovation > gate * gate * (variance_ + r)) {
     gated_time_ += dt;
     gated_sum_ += mu / r;
     gated_weight_ += 1.0 / r;
+    ++gated_count_;
     if (gated_time_ < 0.5 * config_.follow_time_s) return FusionOutcome::rejected;
     mean_ = gated_sum_ / gated_weight_;  // a persistent jump beyond the gate: restart there
     variance_ = r;
     model_std_ = std::isfinite(model_sigma) ? std::min(std::max(model_sigma, 0.0), s) : 0.0;
+    model_primed_ = true;
+    updates_ = gated_count_;  // the restart is the mean of these
     gated_time_ = gated_sum_ = gated_weight_ = 0.0;
+    gated_count_ = 0;
     time_since_update_ = 0.0;
     return FusionOutcome::reacquired;
   }
   gated_time_ = gated_sum_ = gated_weight_ = 0.0;
+  gated_count_ = 0;
   const double gain = variance_ / (variance_ + r);
   mean_ += gain * innovation;
   variance_ *= (1.0 - gain);
   // The floor follows the accepted samples' model sigma with the follower's time constant.
   const double m = std::isfinite(model_sigma) ? std::min(std::max(model_sigma, 0.0), s) : 0.0;
-  model_std_ += kappa * (m - model_std_);
+  model_std_ = model_primed_ ? model_std_ + kappa * (m - model_std_) : m;
+  model_primed_ = true;
+  updates_ = std::min(updates_ + 1, 1 << 30);
   time_since_update_ = 0.0;
-  return FusionOutcome::accepted;
+  return reopened ? FusionOutcome::reopened : FusionOutcome::accepted;
 }
 
 }  // namespace tyrefric::estimator

@@ -21,9 +21,12 @@ t = a_eff lambda^3/(1 + lambda + lambda^2), u = 1 - lambda^3, a_eff = 3 t0.
 
 For a piezo tie-rod chain (``estimator.vertical_load_moment = "relative_to_reset"``) the
 tyre's straight-ahead forces at the reset load (Fy0, Mz0 at zero slip: conicity, ply steer,
-residual torque; 10-15 N m on a real tyre) are part of what the chain's zero removes. They are
+residual torque; 10-15 N m on a real tyre) are part of what the chain's zero removes. They
+change with the friction level of the surface the reset happened on, which is not known: they
+are evaluated at each friction scaling, the pair at the midpoint of the extreme reset moments is
 written as ``vertical_load_reset_lateral_force_n`` / ``vertical_load_reset_aligning_moment_nm``
-so the estimator adds the whole reset force back (docs/method.md 3).
+(so the estimator adds the whole reset force back) and the spread as
+``vertical_load_reset_moment_std_nm`` (docs/method.md 3).
 """
 
 from __future__ import annotations
@@ -233,23 +236,45 @@ def calibrate_source(source, loads: Optional[Sequence[float]] = None,
     return calibrate(sweeps, provenance=provenance, **options)
 
 
-def straight_ahead_forces(sweeps: Sequence[Sweep], load: float) -> Tuple[float, float]:
-    """(Fy0, Mz0): the left tyre's lateral force [N] and aligning moment [N m] at zero slip angle
-    and ``load`` [N], interpolated over slip angle then load (clamped at the loads' ends), from the
-    sweeps at the friction level nearest the nominal (scaling 1; bench sweeps: all)."""
+def straight_ahead_forces(sweeps: Sequence[Sweep], load: float) -> Dict[Optional[float], Tuple[float, float]]:
+    """(Fy0, Mz0) per friction level: the left tyre's lateral force [N] and aligning moment [N m]
+    at zero slip angle and ``load`` [N], interpolated over slip angle then load (clamped at the
+    loads' ends). Keyed by the sweeps' friction scaling (``None`` for bench sweeps without one)."""
     crossing = [s for s in sweeps if s.slip_angle[0] < 0.0 < s.slip_angle[-1]]
     if not crossing:
         raise TyreBenchError("no sweep crosses zero slip angle: the straight-ahead forces at the piezo reset "
                              "are unknown")
-    levels = {s.friction_scaling for s in crossing}
-    if None not in levels:
-        nominal = min(levels, key=lambda v: abs(v - 1.0))
-        crossing = [s for s in crossing if s.friction_scaling == nominal]
-    crossing.sort(key=lambda s: s.fz)
-    fz = np.array([s.fz for s in crossing])
-    fy0 = np.array([np.interp(0.0, s.slip_angle, s.fy) for s in crossing])
-    mz0 = np.array([np.interp(0.0, s.slip_angle, s.mz) for s in crossing])
-    return float(np.interp(load, fz, fy0)), float(np.interp(load, fz, mz0))
+    out: Dict[Optional[float], Tuple[float, float]] = {}
+    for level in sorted({s.friction_scaling for s in crossing}, key=lambda v: -1.0 if v is None else v):
+        at = sorted((s for s in crossing if s.friction_scaling == level), key=lambda s: s.fz)
+        fz = np.array([s.fz for s in at])
+        fy0 = np.array([np.interp(0.0, s.slip_angle, s.fy) for s in at])
+        mz0 = np.array([np.interp(0.0, s.slip_angle, s.mz) for s in at])
+        out[level] = (float(np.interp(load, fz, fy0)), float(np.interp(load, fz, mz0)))
+    return out
+
+
+@dataclass(frozen=True)
+class ResetState:
+    """The tyre's straight-ahead forces at the piezo reset, on a surface of unknown friction."""
+
+    lateral_force: float      # Fy0 written to the config [N] (left tyre)
+    aligning_moment: float    # Mz0 written to the config [N m] (left tyre)
+    moment_std: float         # sigma of the moment those leave unexplained [N m]
+    levels: Dict[Optional[float], Tuple[float, float]]
+
+
+def reset_state(levels: Dict[Optional[float], Tuple[float, float]], caster_moment_per_n: float) -> ResetState:
+    """Where the friction level of the reset is unknown (docs/method.md 3): the Magic Formula's
+    straight-ahead forces change with it (its shifts scale with LMUY), so the reset moment
+    M = c Fy0 + Mz0 (c: the caster moment per newton of Fy at the reset pose) lies between its
+    values at the extreme levels. The midpoint of those two is written; sigma is that of a
+    uniform distribution over the range, half-range / sqrt(3), so 2 sigma covers all of it."""
+    moment = {k: caster_moment_per_n * fy0 + mz0 for k, (fy0, mz0) in levels.items()}
+    lo, hi = min(moment, key=moment.get), max(moment, key=moment.get)
+    fy0 = 0.5 * (levels[lo][0] + levels[hi][0])
+    mz0 = 0.5 * (levels[lo][1] + levels[hi][1])
+    return ResetState(fy0, mz0, 0.5 * (moment[hi] - moment[lo]) / np.sqrt(3.0), dict(levels))
 
 
 def cornering_stiffness_table(property_file, loads: Sequence[float],
@@ -360,6 +385,22 @@ def covering_loads(valid_min_n: float, valid_max_n: float) -> List[float]:
     return [float(lo)] + inner + [float(hi)]
 
 
+def _reset_caster_moment_per_n(config_path, reset_load: float) -> float:
+    """The caster moment per newton of the left tyre's Fy at the reset pose (straight ahead, the arm
+    angle of the reset load), as a tyre aligning moment [N m / N]: the estimator's own corner
+    model (docs/method.md 3)."""
+    from tyrefric import geometry
+    from tyrefric.config import load_config
+    from tyrefric.vehicle import arm_angle_from_wheel_load
+
+    config = load_config(config_path)
+    arm = float(np.asarray(arm_angle_from_wheel_load(config, reset_load)))
+    m = {k: float(np.asarray(v)) for k, v in geometry.corner_moments(config, "left", 0.0, 1000.0, reset_load, 0.0,
+                                                                      arm).items()}
+    # In units of the tyre's own Mz: the axis sees Mz through the projection mz_pneumatic / mz_tyre.
+    return m["mz_caster"] / (m["mz_pneumatic"] / m["mz_tyre"]) / 1000.0
+
+
 def _run(args: argparse.Namespace) -> int:
     loads = [float(v) for v in args.loads.split(",")] if args.loads else None
     from tyrefric.config import load_config
@@ -379,12 +420,16 @@ def _run(args: argparse.Namespace) -> int:
         # What the piezo chain's zero removes includes the tyre's own straight-ahead forces.
         reset_load = float(estimator["vertical_load_reset_load"])
         path = pathlib.Path(args.data)
-        sweeps = (sweeps_from_tir(path, [0.8 * reset_load, reset_load, 1.2 * reset_load], (1.0,), max_slip_deg=1.0,
+        sweeps = (sweeps_from_tir(path, [0.8 * reset_load, reset_load, 1.2 * reset_load], scalings, max_slip_deg=1.0,
                                   step_deg=0.01, scaling_coefficients=parse_scaling(args.tir_scaling))
                   if path.suffix.lower() == ".tir" else read_sweeps(path))
-        reset = straight_ahead_forces(sweeps, reset_load)
-        print(f"straight ahead at the piezo reset (Fz = {reset_load:.0f} N): Fy0 = {reset[0]:+.1f} N, "
-              f"Mz0 = {reset[1]:+.2f} N m (left tyre)")
+        reset = reset_state(straight_ahead_forces(sweeps, reset_load), _reset_caster_moment_per_n(args.config, reset_load))
+        for level, (fy0, mz0) in reset.levels.items():
+            name = "bench" if level is None else f"friction scaling {level:g}"
+            print(f"straight ahead at the piezo reset (Fz = {reset_load:.0f} N, {name}): Fy0 = {fy0:+.1f} N, "
+                  f"Mz0 = {mz0:+.2f} N m (left tyre)")
+        print(f"reset state written: Fy0 = {reset.lateral_force:+.1f} N, Mz0 = {reset.aligning_moment:+.2f} N m, "
+              f"moment sigma {reset.moment_std:.2f} N m (friction level at the reset unknown)")
     table = config_tables(result)
     stiffness = None
     if pathlib.Path(args.data).suffix.lower() == ".tir":
@@ -397,8 +442,9 @@ def _run(args: argparse.Namespace) -> int:
             table_of(document, "tyre")["cornering_stiffness"] = stiffness
         if reset is not None:
             estimator_table = table_of(document, "estimator")
-            estimator_table["vertical_load_reset_lateral_force_n"] = round(reset[0], 3)
-            estimator_table["vertical_load_reset_aligning_moment_nm"] = round(reset[1], 4)
+            estimator_table["vertical_load_reset_lateral_force_n"] = round(reset.lateral_force, 3)
+            estimator_table["vertical_load_reset_aligning_moment_nm"] = round(reset.aligning_moment, 4)
+            estimator_table["vertical_load_reset_moment_std_nm"] = round(reset.moment_std, 4)
 
     return finish_edit(args, edit, lambda path: plot(result, path))
 

@@ -27,7 +27,8 @@ const std::string kDbcDir = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric
 const std::set<std::string> kOptionalKeys = {
     "tyre.name", "estimator.vertical_load_moment", "estimator.lateral_force_split", "estimator.mu_max",
     "estimator.lower_bound_sigmas", "estimator.model_error.lateral_force_relative",
-    "estimator.model_error.trail_relative"};
+    "estimator.model_error.trail_relative", "estimator.model_error.aligning_moment_nm",
+    "estimator.fusion.change_drift_sigma", "estimator.fusion.change_threshold_sigma", "estimator.fusion.min_updates"};
 
 void collect_leaves(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
   for (const auto& [key, node] : t) {
@@ -169,4 +170,23 @@ lever_arm_m = [[0.13, 0.135, 0.14], [0.12, 0.125, 0.13]]
   ASSERT_TRUE(c.tyre.zero_slip_trail.has_value());
   const tyre::ContactLength length(c.tyre.half_length_source, *c.tyre.zero_slip_trail);
   EXPECT_NEAR(length.half_length(4000.0).value, 3.0 * 0.0005 * std::sqrt(4000.0), 1e-12);
+}
+
+TEST(Config, ResetMomentSigmaCountsOnlyForAPiezoChain) {
+  // docs/method.md 3: the reset state's spread is part of the Mz model error only where the chain
+  // is zeroed at a reset (relative_to_reset); a strain-gauge chain has no reset state.
+  std::string text;
+  {
+    std::ifstream in(kDefault);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string mode = "vertical_load_moment = \"relative_to_reset\"";
+  ASSERT_NE(text.find(mode), std::string::npos);
+  text.replace(text.find(mode), mode.size(), mode + "\nvertical_load_reset_moment_std_nm = 3.5");
+  const EstimatorConfig piezo = pipeline::load_config_string(text, "piezo", kDbcDir);
+  EXPECT_EQ(piezo.estimator.model_error.reset_moment, 3.5);
+  EXPECT_EQ(piezo.estimator.model_error.aligning_moment, 1.0);  // the bundled file's value
+  text.replace(text.find(mode), mode.size(), "vertical_load_moment = \"absolute\"");
+  const EstimatorConfig gauge = pipeline::load_config_string(text, "strain gauge", kDbcDir);
+  EXPECT_EQ(gauge.estimator.model_error.reset_moment, 0.0);
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "closed_loop.hpp"
 #include "tyrefric/estimator/flags.hpp"
@@ -22,6 +23,10 @@ const std::string kDefault = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefri
 EstimatorConfig thesis_route(EstimatorConfig c) {
   c.estimator.lateral_force_split = LateralForceSplitMode::load;
   c.estimator.model_error = ModelErrorConfig{};
+  // The synthetic drives carry no noise: a clean chain's sigma_Mz, so that a sample's upper end
+  // (one sigma longer trail, docs/method.md 6) stays bounded up to lambda 0.9 as it would with a
+  // good sensor; the bundled 4 N m leaves only a lower bound there.
+  c.estimator.input_std.aligning_moment = 0.5;
   return c;
 }
 
@@ -87,6 +92,47 @@ TEST(ClosedLoop, RecoversMuPerWheelWithinOnePercentForAdhesionInTheObservableRan
     }
   }
   EXPECT_EQ(checked, 3 * 2 * 9 * 2);
+}
+
+TEST(ClosedLoop, ASampleWhoseUpperEndIsUnboundedIsOnlyALowerBound) {
+  // docs/method.md 6: with the bundled sigma_Mz (4 N m) a trail one sigma longer than at
+  // lambda 0.9 is already full adhesion, so the sample says "mu at least ..." and nothing more:
+  // the fusion does not take it as a value, while mu_potential_lower still uses it.
+  EstimatorConfig c = default_config();
+  c.estimator.input_std = load_config(kDefault).estimator.input_std;
+  const auto [mu_fl, mu_fr] = tyrefric::testing::mu_for_adhesion(c, 12.0, 40.0, 0.9, 0.9);
+  tyrefric::testing::CorneringTruth truth;
+  SensorSample s = tyrefric::testing::steady_cornering(c, 0.0, 12.0, 40.0, mu_fl, mu_fr, &truth);
+  ASSERT_TRUE(truth.feasible);
+  FrictionEstimator est(c);
+  FrictionState st;
+  for (int k = 0; k < 50; ++k) {
+    s.t = k * kDt;
+    st = est.step(s);
+  }
+  EXPECT_NEAR(st.fl.adhesion_fraction, 0.9, 1e-6);
+  EXPECT_EQ(st.fl.flags & kBlockingFlags, 0u);  // observable ...
+  EXPECT_FALSE(has(st.fl.flags, Flag::measurement_accepted));  // ... but no value for the fusion
+  EXPECT_EQ(st.fl.mu_potential, c.estimator.fusion.initial_mu);
+  EXPECT_TRUE(has(st.fl.flags, Flag::estimate_invalid));
+  EXPECT_GT(st.fl.mu_potential_lower, 0.0);
+  EXPECT_LT(st.fl.mu_potential_lower, mu_fl);
+}
+
+TEST(ClosedLoop, AFreshEstimateIsValidOnlyAfterMinUpdatesSamples) {
+  // docs/method.md 6: a few samples are not an average; the bundled min_updates is 10.
+  const EstimatorConfig& c = default_config();
+  const int n = c.estimator.fusion.min_updates;
+  ASSERT_EQ(n, 10);
+  const auto [mu_fl, mu_fr] = tyrefric::testing::mu_for_adhesion(c, 12.0, 40.0, 0.5, 0.5);
+  SensorSample s = tyrefric::testing::steady_cornering(c, 0.0, 12.0, 40.0, mu_fl, mu_fr, nullptr);
+  FrictionEstimator est(c);
+  for (int k = 0; k < n + 5; ++k) {
+    s.t = k * kDt;
+    const FrictionState st = est.step(s);
+    ASSERT_TRUE(has(st.fl.flags, Flag::measurement_accepted)) << k;
+    EXPECT_EQ(has(st.fl.flags, Flag::estimate_invalid), k + 1 < n) << "sample " << k;
+  }
 }
 
 TEST(ClosedLoop, LeftTurnPutsTheLeftTieRodInTensionAsInTheThesis) {
@@ -297,6 +343,57 @@ TEST(Fusion, ConvergesHoldsGatesAndReacquires) {
   EXPECT_EQ(g.std(), 0.5);
 }
 
+TEST(Fusion, ChangeDetectorReopensOnAPersistentDriftInsideTheGate) {
+  // Closed form (docs/method.md 6, change detector): converged with P ~ 0, samples 2 sigma away
+  // give z = 2 each; with drift k = 0.5 the CUSUM reads 1.5, 3.0, 4.5, 6.0: the 4th exceeds h = 5.
+  FusionConfig cfg;
+  cfg.initial_mu = 1.0, cfg.initial_std = 0.5, cfg.process_noise_per_sqrt_s = 1e-6, cfg.outlier_gate_sigma = 4.0;
+  cfg.follow_time_s = 1e4, cfg.min_std = 0.0, cfg.change_drift_sigma = 0.5, cfg.change_threshold_sigma = 5.0;
+  FrictionFusion f(cfg);
+  for (int k = 0; k < 2000; ++k) f.step(0.01, true, 0.8, 0.01);
+  ASSERT_NEAR(f.mean(), 0.8, 1e-6);
+  std::vector<FusionOutcome> outcomes;
+  for (int k = 0; k < 4; ++k) outcomes.push_back(f.step(0.01, true, 0.9, 0.05));
+  EXPECT_EQ(outcomes[0], FusionOutcome::accepted);
+  EXPECT_EQ(outcomes[2], FusionOutcome::accepted);
+  EXPECT_EQ(outcomes[3], FusionOutcome::reopened);
+  // Re-opened from the prior's variance, so that sample alone moves the estimate almost all the way.
+  EXPECT_NEAR(f.mean(), 0.9, 0.1 * 0.01);
+  EXPECT_NEAR(f.std(), 0.05, 0.001);  // as uncertain as that one sample, no longer 0.01/sqrt(2000)
+
+  // Off (threshold 0): the same drift is only followed at the filter's own pace.
+  cfg.change_threshold_sigma = 0.0;
+  FrictionFusion off(cfg);
+  for (int k = 0; k < 2000; ++k) off.step(0.01, true, 0.8, 0.01);
+  for (int k = 0; k < 100; ++k) EXPECT_EQ(off.step(0.01, true, 0.9, 0.05), FusionOutcome::accepted);
+  EXPECT_LT(off.mean(), 0.81);
+}
+
+TEST(Fusion, ASingleSpikeDoesNotFireTheChangeDetector) {
+  // z is capped at the gate (4): one spike adds 3.5 < h = 5, and samples on the estimate take
+  // 0.5 off again each, so no number of isolated spikes a few samples apart re-opens it.
+  FusionConfig cfg;
+  cfg.initial_mu = 1.0, cfg.initial_std = 0.5, cfg.process_noise_per_sqrt_s = 1e-6, cfg.outlier_gate_sigma = 4.0;
+  cfg.follow_time_s = 1e4, cfg.min_std = 0.0, cfg.change_drift_sigma = 0.5, cfg.change_threshold_sigma = 5.0;
+  FrictionFusion f(cfg);
+  for (int k = 0; k < 2000; ++k) f.step(0.01, true, 0.8, 0.01);
+  for (int spike = 0; spike < 20; ++spike) {
+    EXPECT_EQ(f.step(0.01, true, 3.0, 0.05), FusionOutcome::rejected);
+    for (int k = 0; k < 8; ++k) EXPECT_EQ(f.step(0.01, true, 0.8, 0.05), FusionOutcome::accepted);
+  }
+  EXPECT_NEAR(f.mean(), 0.8, 1e-6);
+}
+
+TEST(Fusion, ModelFloorStartsAtTheFirstSamplesModelSigma) {
+  // One sample must not look averaged: its model sigma (correlated) is the floor at once.
+  FusionConfig cfg;
+  cfg.initial_mu = 1.0, cfg.initial_std = 0.5, cfg.process_noise_per_sqrt_s = 0.1, cfg.outlier_gate_sigma = 4.0;
+  cfg.follow_time_s = 0.5, cfg.min_std = 0.0;
+  FrictionFusion f(cfg);
+  EXPECT_EQ(f.step(0.005, true, 0.6, 0.1, 0.08), FusionOutcome::accepted);
+  EXPECT_GE(f.std(), 0.08);
+}
+
 TEST(TrailLearner, LearnsTheZeroSlipTrailOfATyreLongerThanItsFootprint) {
   // The synthesised tyre behaves like a brush with a = 1.4 * footprint (a real tyre's t0 above
   // a_footprint/3). With the footprint the estimator is biased; once the learner has t0 from
@@ -304,6 +401,9 @@ TEST(TrailLearner, LearnsTheZeroSlipTrailOfATyreLongerThanItsFootprint) {
   EstimatorConfig truth_config = default_config();
   for (double& a : truth_config.tyre.footprint.values) a *= 1.4;
   EstimatorConfig c = default_config();
+  // The bundled sigma_Mz: the gentle corners' samples then bound mu only from below, so the
+  // fused mu that corrects them to zero slip stays at the prior (1, the truth) while t0 is learned.
+  c.estimator.input_std = load_config(kDefault).estimator.input_std;
   c.estimator.trail_learner.enabled = true;
   c.estimator.trail_learner.min_samples = 30.0;
   c.estimator.trail_learner.fz_bin_edges.clear();

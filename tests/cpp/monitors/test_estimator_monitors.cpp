@@ -28,6 +28,9 @@ const std::string kDefault = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefri
 EstimatorConfig thesis_route(EstimatorConfig c) {
   c.estimator.lateral_force_split = LateralForceSplitMode::load;
   c.estimator.model_error = ModelErrorConfig{};
+  // A clean chain's sigma_Mz (these drives carry no noise): with the bundled 4 N m a sample at
+  // u ~ 0.37 bounds mu only from below (docs/method.md 6, "upper end").
+  c.estimator.input_std.aligning_moment = 0.5;
   // These tests are about the monitors' fault flags on a brush-consistent drive at u ~ 0.37, where
   // the brush route knows mu only to sigma ~ 0.1: judge validity by faults with a wider sigma limit.
   c.estimator.monitors.max_valid_std = 0.3;

@@ -89,6 +89,13 @@ struct FusionConfig {
   double outlier_gate_sigma = 4.0;        // innovations beyond this many sigma are rejected
   double follow_time_s = 1.0;             // a persistent surface change is followed within this time [s]
   double min_std = 0.0;                   // floor of the reported/used sigma [-]
+  // Change detector (two-sided CUSUM on the normalised innovations, docs/method.md 6): each
+  // sample adds z - drift; beyond the threshold the estimate re-opens. threshold 0: off.
+  double change_drift_sigma = 0.5;        // [sigma]
+  double change_threshold_sigma = 0.0;    // [sigma]
+  // An estimate is reported valid only after this many samples have been taken since it
+  // (re)started (reset, reacquisition, re-opening): a few samples are not an average [-].
+  int min_updates = 0;
 };
 
 struct TrailLearnerConfig {
@@ -110,6 +117,10 @@ enum class LateralForceSplitMode { load, slip_angle };
 struct ModelErrorConfig {
   double lateral_force_relative = 0.0;  // per-wheel Fy (the axle split) [-, of |Fy|]
   double trail_relative = 0.0;          // the characteristic's trail (calibration, wear) [-, of |Mz|]
+  double aligning_moment = 0.0;         // moments the corner model leaves out (rolling resistance, drive force) [N m]
+  // The piezo chain's reset state: the tyre's straight-ahead forces on a surface of unknown
+  // friction (calibrate characteristic writes it); counts only with relative_to_reset [N m].
+  double reset_moment = 0.0;
 };
 
 struct TuningConfig {

@@ -7,6 +7,9 @@
 //    first-order follower with time constant follow_time_s/3 (95 % of a step in follow_time_s);
 //  - reacquisition: if every sample has been gated out for follow_time_s/2, the estimate
 //    restarts at the mean of the gated samples (a jump larger than the gate);
+//  - a change detector: a two-sided CUSUM of the normalised innovations (capped at the gate, so
+//    one spike cannot fire it) re-opens the estimate when the samples drift persistently
+//    away from it in one direction, even by less than the gate (docs/method.md 6);
 //  - a model-error floor: averaging removes noise, not a wrong characteristic, so the reported
 //    sigma is sqrt(variance + m^2) with m the recent samples' model-error sigma.
 // Through unobservable stretches it holds its value while its variance grows.
@@ -14,7 +17,9 @@
 
 namespace tyrefric::estimator {
 
-enum class FusionOutcome : unsigned char { predicted_only, accepted, rejected, reacquired };
+// reopened: the change detector fired; the estimate restarted from the prior's variance and took
+// this sample (so it is also an update).
+enum class FusionOutcome : unsigned char { predicted_only, accepted, rejected, reacquired, reopened };
 
 class FrictionFusion {
  public:
@@ -33,13 +38,19 @@ class FrictionFusion {
   double mean() const noexcept { return mean_; }
   double std() const noexcept;
   double time_since_update() const noexcept { return time_since_update_; }
+  // Samples taken since the estimate (re)started (reset, re-opening; a reacquisition counts the
+  // gated samples it restarted from).
+  int updates() const noexcept { return updates_; }
   void reset() noexcept;
 
  private:
   FusionConfig config_;
   double mean_, variance_, time_since_update_ = 0.0;
   double model_std_ = 0.0;  // floor: the recent accepted samples' model-error sigma
+  bool model_primed_ = false;  // the floor starts at the first sample's model sigma, not at 0
   double gated_time_ = 0.0, gated_sum_ = 0.0, gated_weight_ = 0.0;
+  double cusum_up_ = 0.0, cusum_down_ = 0.0;  // change detector statistics [sigma]
+  int updates_ = 0, gated_count_ = 0;
 };
 
 }  // namespace tyrefric::estimator

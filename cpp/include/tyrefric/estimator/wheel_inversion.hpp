@@ -28,6 +28,7 @@ struct WheelInversionResult {
   double mu_used_std = 0.0;        // its sigma, with the lateral-force model error [-]
   std::uint32_t flags = 0;         // Flag bits of this step
   bool observable = false;         // mu_potential carries information
+  bool upper_bounded = false;      // ... and a value, not only a lower bound: its upper end is finite
 };
 
 class WheelInversion {
@@ -39,6 +40,7 @@ class WheelInversion {
   double adhesion_min_, adhesion_max_, min_lateral_force_, min_mu_used_;
   InputStd sigma_;
   ModelErrorConfig model_error_;
+  double absolute_mz_;  // [N m] the absolute part of the Mz model error (unmodelled moments, reset state)
   tyre::TyreCharacteristic characteristic_;  // built (and its table validated) at construction
 };
 
