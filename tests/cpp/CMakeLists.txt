@@ -23,7 +23,7 @@ endforeach()
 
 # The areas whose tests check that the real-time path allocates nothing share one counting
 # operator new (support/allocation_counter.cpp).
-foreach(area estimator pipeline tyre)
+foreach(area can estimator pipeline tyre)
   if(TARGET test_${area})
     target_sources(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp)
   endif()

@@ -4,6 +4,7 @@
 #include <zlib.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 
 namespace tyrefric::can {
@@ -11,12 +12,89 @@ namespace {
 
 constexpr char kHexUpper[] = "0123456789ABCDEF";
 
+// Hex digit values by character; kNotHex marks the rest, so OR-ing a run of lookups tells
+// whether every character was a digit (one branch per byte pair instead of three compares).
+constexpr std::uint8_t kNotHex = 0x10;
+struct HexTable {
+  std::uint8_t value[256] = {};
+  constexpr HexTable() {
+    for (int c = 0; c < 256; ++c) {
+      value[c] = c >= '0' && c <= '9'   ? static_cast<std::uint8_t>(c - '0')
+                 : c >= 'A' && c <= 'F' ? static_cast<std::uint8_t>(c - 'A' + 10)
+                 : c >= 'a' && c <= 'f' ? static_cast<std::uint8_t>(c - 'a' + 10)
+                                        : kNotHex;
+    }
+  }
+};
+constexpr HexTable kHex;
+
+std::uint8_t hex_value(char c) noexcept { return kHex.value[static_cast<unsigned char>(c)]; }
+
 int nibble(char c) noexcept {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  return -1;
+  const std::uint8_t v = hex_value(c);
+  return v == kNotHex ? -1 : v;
 }
+
+std::uint64_t load_le64(const char* p) noexcept {
+  std::uint64_t v;
+  std::memcpy(&v, p, 8);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+  v = __builtin_bswap64(v);
+#endif
+  return v;
+}
+
+// Eight ASCII digits as a little-endian word (first digit in the low byte): all digits?
+bool all_digits(std::uint64_t v) noexcept {
+  // High nibble 3 (0x30..0x3F), and still so after adding 6 (low nibble <= 9).
+  return (v & 0xF0F0F0F0F0F0F0F0ull) == 0x3030303030303030ull &&
+         ((v + 0x0606060606060606ull) & 0xF0F0F0F0F0F0F0F0ull) == 0x3030303030303030ull;
+}
+
+// Their value (most significant digit first), in three multiplications (fast_float's
+// parse_eight_digits_unrolled).
+std::uint32_t eight_digits(std::uint64_t v) noexcept {
+  v -= 0x3030303030303030ull;
+  v = v * 10 + (v >> 8);
+  v = (((v & 0x000000FF000000FFull) * 0x000F424000000064ull) +
+       (((v >> 16) & 0x000000FF000000FFull) * 0x0000271000000001ull)) >> 32;
+  return static_cast<std::uint32_t>(v);
+}
+
+bool is_digit(char c) noexcept { return c >= '0' && c <= '9'; }
+
+// Per byte of x (each < 0x80): 0x80 where lo < byte < hi (Bit Twiddling Hacks' hasbetween).
+constexpr std::uint64_t kOnes = 0x0101010101010101ull;
+std::uint64_t bytes_between(std::uint64_t x, unsigned lo, unsigned hi) noexcept {
+  const std::uint64_t low7 = x & (kOnes * 127);
+  return (kOnes * (127 + hi) - low7) & ~x & (low7 + kOnes * (127 - lo)) & (kOnes * 128);
+}
+
+// Eight hex digits as a little-endian word (first digit in the low byte) → the four bytes
+// they spell (first byte in the low byte); false if any is not a hex digit.
+bool four_hex_bytes(std::uint64_t w, std::uint32_t& out) noexcept {
+  const std::uint64_t lower = w | (kOnes * 0x20);  // 'A'-'F' → 'a'-'f'; digits stay
+  const std::uint64_t ok = bytes_between(lower, '0' - 1, '9' + 1) | bytes_between(lower, 'a' - 1, 'f' + 1);
+  if ((ok & ~w) != kOnes * 128) return false;  // ~w: bytes >= 0x80 are not digits either
+  // Values: a digit's low nibble, +9 for letters (bit 6 set).
+  const std::uint64_t v = (w & (kOnes * 0x0F)) + ((w >> 6) & kOnes) * 9;
+  // Byte pairs (high digit first) → one byte per 16-bit lane → four consecutive bytes.
+  std::uint64_t x = ((v & 0x00FF00FF00FF00FFull) << 4) | ((v >> 8) & 0x00FF00FF00FF00FFull);
+  x = (x | (x >> 8)) & 0x0000FFFF0000FFFFull;
+  x = (x | (x >> 16)) & 0xFFFFFFFFull;
+  out = static_cast<std::uint32_t>(x);
+  return true;
+}
+
+// int64 nanoseconds reach 2262-04-11: later stamps cannot be represented.
+constexpr std::int64_t kMaxSeconds = 9223372035;
+
+// Read size: large reads, few refills; the buffer stays in a core's L2 cache.
+constexpr std::size_t kReadBuffer = std::size_t{1} << 18;
+// The fixed-layout path reads at most this many bytes of a line ("(" 10 digits "." 6 digits
+// ") ", a name field of up to kFastNameField, " ", 8 id digits, "#", 16 data digits, "\n").
+constexpr std::size_t kFastNameField = 32;
+constexpr std::size_t kFastWindow = 20 + kFastNameField + 1 + 9 + 16 + 1 + 16;
 
 // isspace() without the locale: the separators sscanf's ' ' directive skips.
 bool is_space(char c) noexcept { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
@@ -191,8 +269,7 @@ CandumpRecord parse_candump_line(std::string_view line) noexcept {
     if (digits >= 10) return r;
     sec = sec * 10 + (line[i] - '0');
   }
-  // int64 nanoseconds reach 2262-04-11: later stamps cannot be represented.
-  if (digits == 0 || sec > 9223372035 || i >= line.size() || line[i] != '.') return r;
+  if (digits == 0 || sec > kMaxSeconds || i >= line.size() || line[i] != '.') return r;
   ++i;
   std::int64_t frac = 0;
   std::size_t frac_digits = 0;
@@ -283,11 +360,22 @@ std::size_t format_candump_line(const Frame& f, std::string_view interface, unsi
   if (f.t_ns < 0 || interface.empty() || interface.size() > 255 || width > 255) return 0;
   const std::size_t name_field = width > interface.size() ? width : interface.size();
   if (size < 40 + name_field + 160) return 0;
-  const long long sec = f.t_ns / 1000000000;
-  const long long usec = (f.t_ns % 1000000000) / 1000;
-  int n = std::snprintf(buf, size, "(%010lld.%06lld) ", sec, usec);
-  if (n <= 0) return 0;
-  std::size_t pos = static_cast<std::size_t>(n);
+  // "(%010lld.%06lld) " without snprintf: seconds zero-padded to ten digits, then microseconds.
+  const std::int64_t sec = f.t_ns / 1000000000;
+  std::int64_t usec = (f.t_ns % 1000000000) / 1000;
+  char digits[20];
+  const auto sec_end = std::to_chars(digits, digits + sizeof digits, sec).ptr;
+  const auto sec_len = static_cast<std::size_t>(sec_end - digits);
+  std::size_t pos = 0;
+  buf[pos++] = '(';
+  for (std::size_t k = sec_len; k < 10; ++k) buf[pos++] = '0';
+  std::memcpy(buf + pos, digits, sec_len);
+  pos += sec_len;
+  buf[pos++] = '.';
+  for (int k = 5; k >= 0; --k, usec /= 10) buf[pos + static_cast<std::size_t>(k)] = static_cast<char>('0' + usec % 10);
+  pos += 6;
+  buf[pos++] = ')';
+  buf[pos++] = ' ';
   for (std::size_t k = interface.size(); k < name_field; ++k) buf[pos++] = ' ';
   std::memcpy(buf + pos, interface.data(), interface.size());
   pos += interface.size();
@@ -309,7 +397,7 @@ CandumpParseError::CandumpParseError(std::string path, std::uint64_t line, LineS
       status_(status) {}
 
 CandumpReader::CandumpReader(const std::string& path, CandumpReaderOptions options)
-    : path_(path), options_(options), buf_(1 << 16) {
+    : path_(path), options_(options), buf_(kReadBuffer) {
   // gzopen reads plain files transparently, so one path serves both.
   gzFile gz = gzopen(path.c_str(), "rb");
   if (!gz) {
@@ -334,6 +422,28 @@ std::uint8_t CandumpReader::bus_index(std::string_view name) {
   }
   interfaces_.emplace_back(name);
   return static_cast<std::uint8_t>(interfaces_.size() - 1);
+}
+
+void CandumpReader::fill() {
+  if (begin_ > 0) {
+    std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+  }
+  auto* gz = static_cast<gzFile>(gz_);
+  const int n = gzread(gz, buf_.data() + end_, static_cast<unsigned>(buf_.size() - end_));
+  if (n > 0) {
+    end_ += static_cast<std::size_t>(n);
+    return;
+  }
+  eof_ = true;
+  if (n < 0) {
+    read_error_ = ReadError::failed;
+  } else {
+    int err = 0;
+    gzerror(gz, &err);
+    if (err != Z_OK && err != Z_STREAM_END) read_error_ = ReadError::incomplete;
+  }
 }
 
 bool CandumpReader::next_line(std::string_view& line, bool& too_long) {
@@ -371,43 +481,157 @@ bool CandumpReader::next_line(std::string_view& line, bool& too_long) {
       }
     }
     if (eof_) {
+      if (read_error_ != ReadError::none) {
+        const ReadError error = read_error_;
+        read_error_ = ReadError::none;  // reported once
+        ++stats_.bad_lines;
+        if (error == ReadError::failed) {
+          // A corrupt gzip stream: the partial line before it is dropped, the file ends here.
+          int err = 0;
+          const char* msg = gzerror(gz, &err);
+          begin_ = end_ = 0;
+          if (options_.strict) throw std::runtime_error("candump log '" + path_ + "': " + msg);
+          return false;
+        }
+        // A truncated gzip stream is a bad last line, not a crash.
+        if (options_.strict) throw std::runtime_error("candump log '" + path_ + "': read failed");
+      }
       if (begin_ == end_) return false;
       line = std::string_view(start, end_ - begin_);  // last line without a newline
       begin_ = end_;
       return true;
     }
-    // Keep the partial line at the front and fill up behind it.
-    if (begin_ > 0) {
-      std::memmove(buf_.data(), start, end_ - begin_);
-      end_ -= begin_;
-      begin_ = 0;
-    }
-    const int n = gzread(gz, buf_.data() + end_, static_cast<unsigned>(buf_.size() - end_));
-    if (n < 0) {
-      int err = 0;
-      const char* msg = gzerror(gz, &err);
-      // A truncated gzip stream is a bad last line, not a crash.
-      ++stats_.bad_lines;
-      eof_ = true;
-      begin_ = end_ = 0;
-      if (options_.strict) throw std::runtime_error("candump log '" + path_ + "': " + msg);
-      return false;
-    }
-    if (n == 0) {
-      int err = 0;
-      gzerror(gz, &err);
-      if (err != Z_OK && err != Z_STREAM_END) {
-        ++stats_.bad_lines;
-        if (options_.strict) throw std::runtime_error("candump log '" + path_ + "': read failed");
-      }
-      eof_ = true;
-    }
-    end_ += static_cast<std::size_t>(n > 0 ? n : 0);
+    fill();
   }
+}
+
+void CandumpReader::remember_bus(std::size_t bus) noexcept {
+  last_bus_ = bus;
+  const std::string& name = interfaces_[bus];
+  last_name_size_ = name.size() <= kFastNameField ? name.size() : 0;
+  last_name_word_ = 0;
+  for (std::size_t k = name.size() < 8 ? name.size() : 8; k-- > 0;) {
+    last_name_word_ = last_name_word_ << 8 | static_cast<unsigned char>(name[k]);
+  }
+  last_name_mask_ = name.size() >= 8 ? ~0ull : (1ull << (8 * name.size())) - 1;
+}
+
+std::size_t CandumpReader::parse_fixed_layout(const char* p, CandumpRecord& r) {
+  if (p[0] != '(' || p[11] != '.' || p[18] != ')' || p[19] != ' ') return 0;
+  const std::uint64_t sec8 = load_le64(p + 1);
+  const std::uint64_t frac6 = (load_le64(p + 12) << 16) | 0x3030u;  // "00" and the six fraction digits
+  if (!all_digits(sec8) || !is_digit(p[9]) || !is_digit(p[10]) || !all_digits(frac6)) return 0;
+  const std::int64_t sec = std::int64_t{eight_digits(sec8)} * 100 + (p[9] - '0') * 10 + (p[10] - '0');
+  if (sec > kMaxSeconds) return 0;
+  // The name field: blanks, then the name; its width counts from after ") ".
+  std::size_t q = 20;
+  while (p[q] == ' ' && q < 20 + kFastNameField) ++q;
+  const std::size_t name_start = q;
+  bool known = false;
+  if (last_name_size_ != 0 && q + last_name_size_ <= 20 + kFastNameField && p[q + last_name_size_] == ' ') {
+    if (last_name_size_ <= 8) {
+      known = ((load_le64(p + q) ^ last_name_word_) & last_name_mask_) == 0;  // one compare
+    } else {
+      const std::string& last = interfaces_[last_bus_];
+      known = std::memcmp(p + q, last.data(), last.size()) == 0;
+    }
+    if (known) q += last_name_size_;
+  }
+  if (!known) {
+    while (q < 20 + kFastNameField && is_name_char(p[q])) ++q;
+    if (q == name_start || p[q] != ' ') return 0;
+  }
+  const std::size_t width = q - 20;
+  const char* f = p + q + 1;
+  std::uint32_t id = 0;
+  bool extended = false;
+  const char* d = nullptr;
+  if (f[3] == '#') {
+    const std::uint32_t a = hex_value(f[0]), b = hex_value(f[1]), c = hex_value(f[2]);
+    if ((a | b | c) & kNotHex) return 0;
+    id = a << 8 | b << 4 | c;
+    if (id > kStandardIdMask) return 0;
+    d = f + 4;
+  } else {
+    std::uint32_t bad = 0;
+    for (int k = 0; k < 8; ++k) {
+      const std::uint32_t h = hex_value(f[k]);
+      bad |= h;
+      id = id << 4 | (h & 0xFu);
+    }
+    // Error frames (CAN_ERR_FLAG) and flag bits go to the general parser.
+    if ((bad & kNotHex) || f[8] != '#' || (id & 0xE0000000u)) return 0;
+    extended = true;
+    d = f + 9;
+  }
+  std::uint8_t bytes[8] = {};
+  unsigned n = 0;
+  std::uint32_t first = 0, second = 0;
+  if (d[16] == '\n' && four_hex_bytes(load_le64(d), first) && four_hex_bytes(load_le64(d + 8), second)) {
+    // Eight bytes, the usual case: sixteen digits at once.
+    for (int k = 0; k < 4; ++k) {
+      bytes[k] = static_cast<std::uint8_t>(first >> (8 * k));
+      bytes[k + 4] = static_cast<std::uint8_t>(second >> (8 * k));
+    }
+    n = 8;
+    d += 16;
+  } else {
+    for (; n < 8 && *d != '\n'; ++n, d += 2) {
+      const std::uint8_t hi = hex_value(d[0]), lo = hex_value(d[1]);
+      if ((hi | lo) & kNotHex) return 0;  // also '.', 'R', '#', '_', blanks, '\r', an odd digit
+      bytes[n] = static_cast<std::uint8_t>(hi << 4 | lo);
+    }
+    if (*d != '\n') return 0;
+  }
+  const std::string_view name(p + name_start, q - name_start);
+  if (!known) remember_bus(bus_index(name));  // registered only for a frame line
+  r.status = LineStatus::frame;
+  Frame& fr = r.frame;
+  fr.t_ns = sec * 1000000000 + std::int64_t{eight_digits(frac6)} * 1000;
+  fr.id = id;
+  fr.kind = FrameKind::data;
+  fr.extended = extended;
+  fr.fd = false;
+  fr.fd_flags = 0;
+  fr.length = static_cast<std::uint8_t>(n);
+  fr.raw_dlc = 0;
+  fr.bus = static_cast<std::uint8_t>(last_bus_);
+  fr.local = false;
+  fr.clock = ClockDomain::file;
+  // The payload, then zeros to byte 63: eight plain stores, written out (as a memset or a
+  // loop, GCC makes `rep stos` of them, a third of this function's time).
+  std::uint8_t* out = fr.data.data();
+  const std::uint64_t zero = 0;
+  std::memcpy(out, bytes, 8);
+  std::memcpy(out + 8, &zero, 8);
+  std::memcpy(out + 16, &zero, 8);
+  std::memcpy(out + 24, &zero, 8);
+  std::memcpy(out + 32, &zero, 8);
+  std::memcpy(out + 40, &zero, 8);
+  std::memcpy(out + 48, &zero, 8);
+  std::memcpy(out + 56, &zero, 8);
+  static_assert(kFdMaxLength == 64, "the stores above clear a 64-byte payload");
+  r.interface = name;
+  r.interface_width = static_cast<std::uint8_t>(width);
+  r.direction = 0;
+  r.dropped = r.total_dropped = 0;
+  return static_cast<std::size_t>(d + 1 - p);
 }
 
 bool CandumpReader::next(CandumpRecord& record) {
   for (;;) {
+    // Most lines take the fixed-layout path; it needs kFastWindow bytes in view.
+    if (end_ - begin_ < kFastWindow && !eof_) fill();
+    if (end_ - begin_ >= kFastWindow) {
+      if (const std::size_t len = parse_fixed_layout(buf_.data() + begin_, record)) {
+        begin_ += len;
+        ++stats_.lines;
+        ++stats_.frames;
+        if (record.frame.t_ns < last_t_ns_) ++stats_.time_reversals;
+        last_t_ns_ = record.frame.t_ns;
+        return true;
+      }
+    }
     std::string_view text;
     bool too_long = false;
     if (!next_line(text, too_long)) return false;
@@ -440,6 +664,7 @@ bool CandumpReader::next(CandumpRecord& record) {
       return true;
     }
     record.frame.bus = bus_index(record.interface);
+    remember_bus(record.frame.bus);
     ++stats_.frames;
     if (record.frame.kind == FrameKind::error) ++stats_.error_frames;
     if (record.frame.t_ns < last_t_ns_) ++stats_.time_reversals;

@@ -13,6 +13,7 @@ namespace tyrefric::can {
 
 struct Decoder::SignalPlan {
   detail::BitLayout layout;
+  detail::WordLayout word;     // the same field as one word (messages with word_path)
   unsigned size = 0;
   ValueType type = ValueType::unsigned_integer;
   double factor = 1.0;
@@ -71,6 +72,8 @@ Decoder::Decoder(const Database& database) : database_(database) {
                                     std::to_string(m.length) + " bytes");
       }
       sp.need = sp.layout.last_byte + 1u;
+      if (!detail::make_word_layout(s.start_bit, s.size, s.byte_order, sp.word)) mp.word_path = false;
+      if (s.type == ValueType::float32 || s.type == ValueType::float64) mp.word_path = false;
       sp.size = s.size;
       sp.type = s.type;
       sp.factor = s.factor;
@@ -114,6 +117,11 @@ Decoder::Decoder(const Database& database) : database_(database) {
         order_.push_back(static_cast<unsigned>(k));
       }
     }
+    for (std::size_t k = 0; k < n; ++k) {
+      const SignalPlan& sp = signals_[mp.first_signal + k];
+      if (sp.parent >= 0 || sp.is_multiplexer || !sp.reachable || sp.need > mp.length) mp.word_path = false;
+    }
+    if (mp.length > 8) mp.word_path = false;
     max_signals_ = std::max<std::size_t>(max_signals_, m.signals.size());
     messages_.push_back(mp);
   }
@@ -128,6 +136,11 @@ Decoder::Decoder(const Database& database) : database_(database) {
     sorted_keys_.push_back(messages_[i].key);
     sorted_index_.push_back(i);
   }
+  standard_index_.assign(kStandardIdMask + 1, -1);
+  for (std::size_t i = 0; i < messages_.size(); ++i) {
+    const auto& m = database_.messages[i];
+    if (!m.extended && m.id <= kStandardIdMask) standard_index_[m.id] = static_cast<int>(i);
+  }
 }
 
 Decoder::~Decoder() = default;
@@ -135,6 +148,7 @@ Decoder::Decoder(const Decoder&) = default;
 Decoder::Decoder(Decoder&&) noexcept = default;
 
 int Decoder::find(std::uint32_t id, bool extended) const noexcept {
+  if (!extended && id <= kStandardIdMask) return standard_index_[id];
   const auto key = make_key(id, extended);
   const auto it = std::lower_bound(sorted_keys_.begin(), sorted_keys_.end(), key);
   if (it == sorted_keys_.end() || *it != key) return -1;
@@ -205,6 +219,21 @@ DecodeResult Decoder::decode(const Frame& frame, double* values, std::uint8_t* p
   }
   r.status = frame.length > mp.length ? DecodeStatus::longer_than_defined : DecodeStatus::ok;
   const SignalPlan* sp = signals_.data() + mp.first_signal;
+  if (mp.word_path) {
+    // Every signal within bytes 0..7, none multiplexed: each one shift and mask of a word,
+    // the same raw integers as the byte segments give.
+    const std::uint64_t le = detail::load_le_word(frame.data.data());
+    const std::uint64_t be = detail::load_be_word(frame.data.data());
+    for (unsigned i = 0; i < mp.signal_count; ++i) {
+      const SignalPlan& s = sp[i];
+      const std::uint64_t raw = detail::extract_word(s.word, le, be);
+      const double v = s.type == ValueType::signed_integer ? static_cast<double>(sign_extend(raw, s.size))
+                                                           : static_cast<double>(raw);
+      values[i] = v * s.factor + s.offset;
+      present[i] = 1;
+    }
+    return r;
+  }
   const unsigned* order = order_.data() + mp.first_order;
   const std::uint8_t* data = frame.data.data();
   bool unknown_mux = false, beyond = false;

@@ -3,7 +3,9 @@
 #include <zlib.h>
 
 #include <cstdio>
+#include <array>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -187,7 +189,7 @@ TEST(CandumpReader, LongFilesAndLinesAcrossBufferRefills) {
     char line[64];
     std::snprintf(line, sizeof line, "(%d.000000) can0 123#%02X\n", k, k & 0xFF);
     text += line;
-    if (k == 7000) text += "(1.0) can0 123#" + std::string(70000, '0') + "\n";
+    if (k == 7000) text += "(1.0) can0 123#" + std::string(700000, '0') + "\n";  // > the 256 kB buffer
   }
   write_text(path, text);
   CandumpReader reader(path);
@@ -380,4 +382,122 @@ TEST(CandumpLine, TruncatedDropcountAndHugeTimestamp) {
   // int64 ns end in 2262: a later second count is a bad time stamp, not an overflow.
   EXPECT_EQ(parse_candump_line("(9223372036.000000) can0 123#00").status, LineStatus::bad_timestamp);
   EXPECT_EQ(parse_candump_line("(9223372035.999999) can0 123#00").status, LineStatus::frame);
+}
+
+namespace {
+
+// A candump -l line of the fixed layout, or (mutate) one with a character replaced,
+// inserted or removed: the reader's fast path must read every line exactly as
+// parse_candump_line does, or leave it to it.
+std::string random_line(std::mt19937_64& rng, bool mutate) {
+  auto pick = [&](std::size_t n) { return static_cast<std::size_t>(rng() % n); };
+  const char* names[] = {"can0", "vcan10", "can1", "x", "a_long_interface_name_of_31_chr"};
+  const char* hex = "0123456789ABCDEFabcdef";
+  char head[40];
+  std::snprintf(head, sizeof head, "(%010llu.%06llu) ", static_cast<unsigned long long>(rng() % 10000000000ull),
+                static_cast<unsigned long long>(rng() % 1000000));
+  std::string line = head;
+  line += std::string(pick(4) == 0 ? pick(4) : 0, ' ');  // padding of right-aligned names
+  line += names[pick(5)];
+  line += ' ';
+  const std::size_t id_digits = pick(3) == 0 ? 8 : 3;
+  for (std::size_t k = 0; k < id_digits; ++k) line += hex[pick(id_digits == 8 && k == 0 ? 2 : 22)];
+  line += '#';
+  const std::size_t bytes = pick(10);  // 9: one byte too many
+  for (std::size_t k = 0; k < 2 * bytes; ++k) line += hex[pick(22)];
+  if (mutate) {
+    const char pool[] = {'(', ')', '.', ' ', '\t', '#', 'R', 'r', '_', '\r', 'G', '0', '9', 'F', 'f', 'E', '\0', '\x80', 'T'};
+    const std::size_t at = pick(line.size() + 1);
+    const char c = pool[pick(sizeof pool)];
+    switch (pick(3)) {
+      case 0: if (at < line.size()) line[at] = c; break;
+      case 1: line.insert(line.begin() + static_cast<std::ptrdiff_t>(at), c); break;
+      default: if (at < line.size()) line.erase(at, 1); break;
+    }
+  }
+  return line;
+}
+
+}  // namespace
+
+TEST(CandumpReader, FastPathReadsEveryLineAsTheGrammarDoes) {
+  std::mt19937_64 rng(16);
+  std::size_t all_frames = 0, all_errors = 0;
+  // Files of 2000 lines: mutated names stay below the reader's 255 interfaces.
+  for (int file = 0; file < 15; ++file) {
+    std::vector<std::string> lines;
+    for (int k = 0; k < 2000; ++k) lines.push_back(random_line(rng, k % 3 == 0));
+    std::string text;
+    for (const auto& l : lines) text += l + "\n";
+    const auto path = temp_path("fast_path.log");
+    write_text(path, text);
+
+    CandumpReader reader(path, {false, 1000000});
+    std::vector<CandumpRecord> got;
+    std::vector<std::string> got_names;
+    CandumpRecord r;
+    while (reader.next(r)) {
+      got.push_back(r);
+      got_names.emplace_back(r.interface);
+    }
+    // The expectation: parse_candump_line on each line, as the reader's general path uses it.
+    std::size_t g = 0, errors = 0, frames = 0;
+    for (std::size_t k = 0; k < lines.size(); ++k) {
+      const bool nul = lines[k].find('\0') != std::string::npos;
+      const CandumpRecord e = parse_candump_line(lines[k]);
+      const LineStatus status = nul ? LineStatus::nul_byte : e.status;
+      if (status == LineStatus::blank || status == LineStatus::comment) continue;
+      if (status != LineStatus::frame && status != LineStatus::dropcount) {
+        ASSERT_LT(errors, reader.errors().size());
+        EXPECT_EQ(reader.errors()[errors].line, k + 1) << lines[k];
+        EXPECT_EQ(reader.errors()[errors].status, status) << lines[k];
+        ++errors;
+        continue;
+      }
+      ASSERT_LT(g, got.size()) << lines[k];
+      const CandumpRecord& a = got[g];
+      ASSERT_EQ(a.status, e.status) << lines[k];
+      EXPECT_EQ(got_names[g], std::string(e.interface)) << lines[k];
+      EXPECT_EQ(reader.interfaces()[a.frame.bus], std::string(e.interface)) << lines[k];
+      EXPECT_EQ(a.interface_width, e.interface_width) << lines[k];
+      EXPECT_EQ(a.direction, e.direction) << lines[k];
+      EXPECT_EQ(a.frame.t_ns, e.frame.t_ns) << lines[k];
+      EXPECT_EQ(a.frame.id, e.frame.id) << lines[k];
+      EXPECT_EQ(a.frame.kind, e.frame.kind) << lines[k];
+      EXPECT_EQ(a.frame.extended, e.frame.extended) << lines[k];
+      EXPECT_EQ(a.frame.fd, e.frame.fd) << lines[k];
+      EXPECT_EQ(a.frame.fd_flags, e.frame.fd_flags) << lines[k];
+      EXPECT_EQ(a.frame.length, e.frame.length) << lines[k];
+      EXPECT_EQ(a.frame.raw_dlc, e.frame.raw_dlc) << lines[k];
+      EXPECT_EQ(a.frame.local, e.frame.local) << lines[k];
+      EXPECT_EQ(a.frame.clock, e.frame.clock) << lines[k];
+      EXPECT_EQ(a.frame.data, e.frame.data) << lines[k];
+      frames += e.status == LineStatus::frame;
+      ++g;
+    }
+    EXPECT_EQ(g, got.size());
+    EXPECT_EQ(errors, reader.errors().size());
+    EXPECT_EQ(reader.stats().frames, frames);
+    EXPECT_EQ(reader.stats().lines, lines.size());
+    all_frames += frames;
+    all_errors += errors;
+  }
+  EXPECT_GT(all_frames, 10000u);  // both paths were taken: most lines are valid,
+  EXPECT_GT(all_errors, 2000u);   // many mutated ones are not
+}
+
+// A frame line after one with a longer payload: bytes beyond the length are zero again.
+TEST(CandumpReader, FastPathClearsTheRecordsTail) {
+  const auto path = temp_path("tail.log");
+  write_text(path, "(1700000000.000000) can0 123##1" + std::string(128, 'A') +
+                       "\n(1700000000.000001) can0 123#11\n" + std::string(200, '#') + "\n");
+  CandumpReader reader(path);
+  CandumpRecord r;
+  ASSERT_TRUE(reader.next(r));
+  EXPECT_EQ(r.frame.length, 64u);
+  ASSERT_TRUE(reader.next(r));
+  EXPECT_EQ(r.frame.length, 1u);
+  std::array<std::uint8_t, 64> want{};
+  want[0] = 0x11;
+  EXPECT_EQ(r.frame.data, want);
 }

@@ -1,8 +1,12 @@
 // DBC parsing and decoding against values computed by hand in each test.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <random>
 #include <string>
+
+#include "can/detail/bit_layout.hpp"
 
 #include "tyrefric/can/dbc.hpp"
 #include "tyrefric/can/decoder.hpp"
@@ -245,5 +249,31 @@ TEST(Dbc, BundledFilesLoad) {
     const auto db = load_dbc(std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric/data/dbc/" + name);
     EXPECT_GE(db.messages.size(), 1u) << name;
     EXPECT_NO_THROW(Decoder{db}) << name;
+  }
+}
+
+// The word path (one shift and mask of the little- or big-endian word) gives the raw value
+// the byte segments give, for every field that fits in 8 bytes, and every such field has one.
+TEST(BitLayout, WordPathEqualsByteSegments) {
+  std::mt19937_64 rng(8);
+  for (int order = 0; order < 2; ++order) {
+    const ByteOrder bo = order ? ByteOrder::big_endian : ByteOrder::little_endian;
+    for (unsigned start = 0; start < 64; ++start) {
+      for (unsigned size = 1; size <= 64; ++size) {
+        tyrefric::can::detail::BitLayout layout;
+        tyrefric::can::detail::WordLayout word;
+        const bool fits = tyrefric::can::detail::make_layout(start, size, bo, 8, layout);
+        ASSERT_EQ(tyrefric::can::detail::make_word_layout(start, size, bo, word), fits) << start << " " << size;
+        if (!fits) continue;
+        for (int trial = 0; trial < 4; ++trial) {
+          std::array<std::uint8_t, 64> data{};
+          for (int b = 0; b < 8; ++b) data[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(rng());
+          const std::uint64_t le = tyrefric::can::detail::load_le_word(data.data());
+          const std::uint64_t be = tyrefric::can::detail::load_be_word(data.data());
+          ASSERT_EQ(tyrefric::can::detail::extract_word(word, le, be), tyrefric::can::detail::extract(layout, data.data()))
+              << (order ? "Motorola" : "Intel") << " start " << start << " size " << size;
+        }
+      }
+    }
   }
 }

@@ -140,6 +140,15 @@ class CandumpReader {
 
   // The next '\n'-terminated line (or the unterminated last one) in buf_; false at end.
   bool next_line(std::string_view& line, bool& too_long);
+  // Moves the unread bytes to the front of buf_ and reads behind them; sets eof_ at the end
+  // of the input. A read error is kept in read_error_ and reported by next_line when the
+  // lines read before it are used up.
+  void fill();
+  // The fixed layout candump -l writes, in one pass (see candump_log.cpp); the line's length
+  // or 0, and then the general parser reads the line.
+  std::size_t parse_fixed_layout(const char* p, CandumpRecord& record);
+
+  enum class ReadError : std::uint8_t { none, failed, incomplete };
 
   std::string path_;
   CandumpReaderOptions options_;
@@ -147,6 +156,13 @@ class CandumpReader {
   std::vector<char> buf_;  // read buffer, allocated once: lines are cut out of it in place
   std::size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
+  ReadError read_error_ = ReadError::none;
+  // The bus of the last frame line: its name (checked by the grammar) is the likely next one.
+  void remember_bus(std::size_t bus) noexcept;
+  std::size_t last_bus_ = SIZE_MAX;
+  std::size_t last_name_size_ = 0;     // 0: nothing to compare with
+  std::uint64_t last_name_word_ = 0;   // its first 8 characters as a little-endian word
+  std::uint64_t last_name_mask_ = 0;   // the bytes of the word the name fills
   std::vector<std::string> interfaces_;
   std::vector<LineError> errors_;
   CandumpStats stats_;

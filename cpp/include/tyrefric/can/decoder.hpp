@@ -67,12 +67,14 @@ class Decoder {
     unsigned length = 0;
     int multiplexer = -1;   // local index of the first root multiplexer (encode)
     unsigned first_order = 0;  // evaluation order (multiplexers before what they select) in order_
+    bool word_path = true;     // integer signals in bytes 0..7, no multiplexing: decoded from two words
   };
 
   Database database_;
   std::vector<MessagePlan> messages_;      // in database order
   std::vector<std::uint32_t> sorted_keys_;  // lookup: key → message index
   std::vector<int> sorted_index_;
+  std::vector<int> standard_index_;         // 11-bit id → message index or -1 (no search)
   std::vector<SignalPlan> signals_;
   std::vector<unsigned> order_;              // per message: local signal indices, parents first
   std::vector<MultiplexerRange> ranges_;     // pool of multiplexer id ranges

@@ -8,6 +8,7 @@
 //   the LSB goes down within a byte and then to bit 7 of the next byte.
 #include <array>
 #include <cstdint>
+#include <cstring>
 
 #include "tyrefric/can/dbc.hpp"
 
@@ -82,6 +83,57 @@ inline std::uint64_t extract(const BitLayout& layout, const std::uint8_t* data) 
     raw |= static_cast<std::uint64_t>((data[s.byte] >> s.shift) & s.mask) << s.out_shift;
   }
   return raw;
+}
+
+// The same field read from the first 8 payload bytes as one word: Intel signals from the
+// little-endian word, Motorola ones from the big-endian word (payload byte 0 in the top
+// byte, so a sawtooth run is contiguous). Only for fields within bytes 0..7.
+struct WordLayout {
+  std::uint64_t mask = 0;     // size low bits
+  std::uint8_t shift = 0;     // the field's LSB in the word
+  bool big_endian = false;    // read from the big-endian word
+};
+
+// Builds the word layout; false if the field reaches beyond byte 7 (then use BitLayout).
+inline bool make_word_layout(unsigned start_bit, unsigned size, ByteOrder order, WordLayout& out) {
+  out = WordLayout{};
+  if (size == 0 || size > 64) return false;
+  out.mask = size == 64 ? ~0ull : (1ull << size) - 1;
+  if (order == ByteOrder::little_endian) {
+    if (start_bit + size > 64) return false;
+    out.shift = static_cast<std::uint8_t>(start_bit);
+    return true;
+  }
+  if (start_bit >= 64) return false;
+  // Sawtooth bit b (byte b/8, bit b%8) sits at (7 - b/8)*8 + b%8 of the big-endian word.
+  const int msb = (7 - static_cast<int>(start_bit / 8)) * 8 + static_cast<int>(start_bit % 8);
+  const int lsb = msb - static_cast<int>(size) + 1;
+  if (lsb < 0) return false;
+  out.shift = static_cast<std::uint8_t>(lsb);
+  out.big_endian = true;
+  return true;
+}
+
+inline std::uint64_t load_le_word(const std::uint8_t* data) noexcept {
+  std::uint64_t v;
+  std::memcpy(&v, data, 8);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+  v = __builtin_bswap64(v);
+#endif
+  return v;
+}
+
+inline std::uint64_t load_be_word(const std::uint8_t* data) noexcept {
+  std::uint64_t v;
+  std::memcpy(&v, data, 8);
+#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  v = __builtin_bswap64(v);
+#endif
+  return v;
+}
+
+inline std::uint64_t extract_word(const WordLayout& w, std::uint64_t le, std::uint64_t be) noexcept {
+  return ((w.big_endian ? be : le) >> w.shift) & w.mask;
 }
 
 inline void insert(const BitLayout& layout, std::uint64_t raw, std::uint8_t* data) noexcept {
