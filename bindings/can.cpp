@@ -4,7 +4,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <sys/mman.h>
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -140,80 +146,237 @@ py::dict stats_dict(const can::CandumpReader& reader) {
   return d;
 }
 
-// Whole log into frame arrays (data as [n, 64] bytes).
-py::dict read_candump_frames(const std::string& path, bool strict) {
-  std::vector<std::int64_t> t;
-  std::vector<std::uint32_t> id;
-  std::vector<std::uint8_t> bus, ext, fd, flags, kind, len, raw_dlc, bytes;
-  can::CandumpReader reader(path, {strict, 1000});
-  {
-    py::gil_scoped_release release;
-    can::CandumpRecord r;
-    while (reader.next(r)) {
-      if (r.status != can::LineStatus::frame) continue;
-      const Frame& f = r.frame;
-      t.push_back(f.t_ns), id.push_back(f.id), bus.push_back(f.bus), ext.push_back(f.extended);
-      fd.push_back(f.fd), flags.push_back(f.fd_flags), kind.push_back(static_cast<std::uint8_t>(f.kind));
-      len.push_back(f.length), raw_dlc.push_back(f.raw_dlc);
-      bytes.insert(bytes.end(), f.data.begin(), f.data.end());
-    }
+// Output columns written in place while a log is read, then handed to NumPy without a
+// copy (each array owns its malloc'd block). Sized from the file up front; if a log holds
+// more lines than that, realloc grows them (for large blocks glibc moves pages, not bytes).
+class ColumnSet {
+ public:
+  ColumnSet() = default;
+  ColumnSet(const ColumnSet&) = delete;
+  ColumnSet& operator=(const ColumnSet&) = delete;
+  ~ColumnSet() {
+    for (auto& c : columns_) std::free(c.data);
   }
-  const auto n = static_cast<py::ssize_t>(t.size());
-  auto vec = [](const auto& v) { return py::array(static_cast<py::ssize_t>(v.size()), v.data()); };
-  py::dict out;
-  out["t_ns"] = vec(t), out["id"] = vec(id), out["bus"] = vec(bus), out["extended"] = vec(ext);
-  out["fd"] = vec(fd), out["fd_flags"] = vec(flags), out["kind"] = vec(kind), out["length"] = vec(len);
-  out["raw_dlc"] = vec(raw_dlc);
-  out["data"] = py::array(py::dtype::of<std::uint8_t>(), {n, static_cast<py::ssize_t>(64)}, bytes.data());
-  out["stats"] = stats_dict(reader);
-  return out;
+
+  // A column of `width` elements of T per row; returns its index.
+  template <class T>
+  std::size_t add(std::size_t width = 1) {
+    columns_.push_back({nullptr, sizeof(T) * width, width, py::dtype::of<T>()});
+    return columns_.size() - 1;
+  }
+
+  std::size_t capacity() const noexcept { return capacity_; }
+
+  // At least `rows` rows in every column (bad_alloc if the memory is not there).
+  void reserve(std::size_t rows) {
+    rows = std::max<std::size_t>(rows, 1);
+    for (auto& c : columns_) {
+      void* p = std::realloc(c.data, rows * c.row_bytes);
+      if (!p) throw std::bad_alloc();
+      c.data = p;
+#ifdef MADV_HUGEPAGE
+      // Fresh output pages: 2 MB pages fault 512 times less often than 4 kB ones.
+      const std::size_t bytes = rows * c.row_bytes;
+      if (bytes >= (std::size_t{8} << 20)) {
+        const auto page = static_cast<std::uintptr_t>(4096);
+        const auto begin = (reinterpret_cast<std::uintptr_t>(p) + page - 1) & ~(page - 1);
+        const auto stop = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(page - 1);
+        if (stop > begin) madvise(reinterpret_cast<void*>(begin), stop - begin, MADV_HUGEPAGE);
+      }
+#endif
+    }
+    capacity_ = rows;
+  }
+
+  template <class T>
+  T* data(std::size_t column) const noexcept {
+    return static_cast<T*>(columns_[column].data);
+  }
+
+  // Column `column` as an array of `rows` rows ([rows] or [rows, width]); the array owns it.
+  py::array release(std::size_t column, std::size_t rows) {
+    Column& c = columns_[column];
+    void* p = std::realloc(c.data, std::max<std::size_t>(rows, 1) * c.row_bytes);  // give back the rest
+    if (p) c.data = p;
+    py::capsule owner(c.data, [](void* q) { std::free(q); });
+    c.data = nullptr;
+    const auto n = static_cast<py::ssize_t>(rows);
+    if (c.width == 1) return py::array(c.dtype, {n}, {}, owner.get_pointer(), owner);
+    return py::array(c.dtype, {n, static_cast<py::ssize_t>(c.width)}, {}, owner.get_pointer(), owner);
+  }
+
+ private:
+  struct Column {
+    void* data;
+    std::size_t row_bytes;
+    std::size_t width;
+    py::dtype dtype;
+  };
+  std::vector<Column> columns_;
+  std::size_t capacity_ = 0;
+};
+
+// Rows to reserve for a log: its size over a typical line (a classic 8-byte frame line is
+// 46 bytes), five times that for gzip. A guess, not a bound: the columns grow if needed.
+std::size_t expected_frames(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return 4096;
+  unsigned char magic[2] = {0, 0};
+  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+    if (std::fread(magic, 1, 2, f) != 2) magic[0] = 0;
+    std::fclose(f);
+  }
+  const bool gzip = magic[0] == 0x1F && magic[1] == 0x8B;
+  return static_cast<std::size_t>(st.st_size) / 40 * (gzip ? 5 : 1) + 1024;
 }
 
-// Read and decode in one pass; only frames the database knows are returned.
-py::dict read_candump_decoded(const std::string& path, const can::Decoder& decoder, bool strict) {
-  const std::size_t k = std::max<std::size_t>(decoder.max_signal_count(), 1);
-  std::vector<std::int64_t> t;
-  std::vector<std::uint8_t> bus, status;
-  std::vector<std::int32_t> message;
-  std::vector<double> values;
-  std::uint64_t unknown = 0, not_data = 0, too_short = 0;
+// Grows the columns when row `n` does not exist yet.
+void ensure_row(ColumnSet& out, std::size_t n) {
+  if (n >= out.capacity()) out.reserve(out.capacity() * 2);
+}
+
+// Whole log into frame arrays (data as [n, 64] bytes).
+py::dict read_candump_frames(const std::string& path, bool strict) {
   can::CandumpReader reader(path, {strict, 1000});
+  ColumnSet out;
+  const std::size_t c_t = out.add<std::int64_t>(), c_id = out.add<std::uint32_t>(), c_bus = out.add<std::uint8_t>(),
+                    c_ext = out.add<std::uint8_t>(), c_fd = out.add<std::uint8_t>(), c_flags = out.add<std::uint8_t>(),
+                    c_kind = out.add<std::uint8_t>(), c_len = out.add<std::uint8_t>(), c_dlc = out.add<std::uint8_t>(),
+                    c_data = out.add<std::uint8_t>(can::kFdMaxLength);
+  out.reserve(expected_frames(path));
+  std::size_t n = 0;
   {
     py::gil_scoped_release release;
-    std::vector<double> vals(k);
-    std::vector<std::uint8_t> present(k);
-    const double nan = std::numeric_limits<double>::quiet_NaN();
     can::CandumpRecord r;
     while (reader.next(r)) {
       if (r.status != can::LineStatus::frame) continue;
-      const auto d = decoder.decode(r.frame, vals.data(), present.data());
-      if (d.status == can::DecodeStatus::unknown_id) {
-        ++unknown;
-        continue;
-      }
-      if (d.status == can::DecodeStatus::not_data_frame) {
-        ++not_data;
-        continue;
-      }
-      if (d.status == can::DecodeStatus::too_short) {
-        ++too_short;
-        continue;
-      }
-      t.push_back(r.frame.t_ns), bus.push_back(r.frame.bus), status.push_back(static_cast<std::uint8_t>(d.status));
-      message.push_back(d.message);
-      const std::size_t count = decoder.signal_count(d.message);
-      for (std::size_t j = 0; j < k; ++j) values.push_back(j < count && present[j] ? vals[j] : nan);
+      ensure_row(out, n);
+      const Frame& f = r.frame;
+      out.data<std::int64_t>(c_t)[n] = f.t_ns;
+      out.data<std::uint32_t>(c_id)[n] = f.id;
+      out.data<std::uint8_t>(c_bus)[n] = f.bus;
+      out.data<std::uint8_t>(c_ext)[n] = f.extended;
+      out.data<std::uint8_t>(c_fd)[n] = f.fd;
+      out.data<std::uint8_t>(c_flags)[n] = f.fd_flags;
+      out.data<std::uint8_t>(c_kind)[n] = static_cast<std::uint8_t>(f.kind);
+      out.data<std::uint8_t>(c_len)[n] = f.length;
+      out.data<std::uint8_t>(c_dlc)[n] = f.raw_dlc;
+      std::memcpy(out.data<std::uint8_t>(c_data) + n * can::kFdMaxLength, f.data.data(), can::kFdMaxLength);
+      ++n;
     }
   }
-  const auto n = static_cast<py::ssize_t>(t.size());
-  auto vec = [](const auto& v) { return py::array(static_cast<py::ssize_t>(v.size()), v.data()); };
-  py::dict out;
-  out["t_ns"] = vec(t), out["bus"] = vec(bus), out["status"] = vec(status), out["message"] = vec(message);
-  out["values"] = py::array(py::dtype::of<double>(), {n, static_cast<py::ssize_t>(k)}, values.data());
+  py::dict d;
+  d["t_ns"] = out.release(c_t, n), d["id"] = out.release(c_id, n), d["bus"] = out.release(c_bus, n);
+  d["extended"] = out.release(c_ext, n), d["fd"] = out.release(c_fd, n), d["fd_flags"] = out.release(c_flags, n);
+  d["kind"] = out.release(c_kind, n), d["length"] = out.release(c_len, n), d["raw_dlc"] = out.release(c_dlc, n);
+  d["data"] = out.release(c_data, n);
+  d["stats"] = stats_dict(reader);
+  return d;
+}
+
+// Frames the decoder skips (nothing decoded), by reason.
+struct Skipped {
+  std::uint64_t unknown_id = 0, not_data_frame = 0, too_short = 0;
+
+  // True for a frame that is kept (decoded, perhaps in part); counts the others.
+  bool keep(can::DecodeStatus status) noexcept {
+    switch (status) {
+      case can::DecodeStatus::unknown_id: ++unknown_id; return false;
+      case can::DecodeStatus::not_data_frame: ++not_data_frame; return false;
+      case can::DecodeStatus::too_short: ++too_short; return false;
+      default: return true;
+    }
+  }
+
+  void into(py::dict& stats) const {
+    stats["unknown_id"] = unknown_id, stats["not_data_frame"] = not_data_frame, stats["too_short"] = too_short;
+  }
+};
+
+// Read and decode in one pass; only frames the database knows are returned. With
+// `columns`, the values come as one float64 array per signal of the database (in message
+// and signal order, NaN in the rows of other messages: the DataFrame's columns) instead of
+// values[n, max_signals] in the frame's own signal order.
+py::dict read_candump_decoded(const std::string& path, const can::Decoder& decoder, bool strict, bool columns) {
+  const std::size_t k = std::max<std::size_t>(decoder.max_signal_count(), 1);
+  const auto& messages = decoder.database().messages;
+  std::vector<std::size_t> first_column(messages.size() + 1, 0);
+  for (std::size_t m = 0; m < messages.size(); ++m) first_column[m + 1] = first_column[m] + messages[m].signals.size();
+  const std::size_t total = first_column.back();
+  can::CandumpReader reader(path, {strict, 1000});
+  ColumnSet out;
+  const std::size_t c_t = out.add<std::int64_t>(), c_bus = out.add<std::uint8_t>(), c_status = out.add<std::uint8_t>(),
+                    c_msg = out.add<std::int32_t>();
+  const std::size_t c_values = columns ? 0 : out.add<double>(k);
+  std::size_t c_first = 0;
+  for (std::size_t j = 0; columns && j < total; ++j) {
+    const std::size_t c = out.add<double>();
+    if (j == 0) c_first = c;
+  }
+  out.reserve(expected_frames(path));
+  std::size_t n = 0;
+  Skipped skipped;
+  {
+    py::gil_scoped_release release;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::vector<double> vals(k);
+    std::vector<std::uint8_t> present(k);
+    std::vector<double*> cols(total);
+    std::int64_t* t = nullptr;
+    std::uint8_t *bus = nullptr, *status = nullptr;
+    std::int32_t* message = nullptr;
+    double* values = nullptr;
+    auto locate = [&] {  // the columns' addresses after (re)allocation
+      t = out.data<std::int64_t>(c_t), bus = out.data<std::uint8_t>(c_bus);
+      status = out.data<std::uint8_t>(c_status), message = out.data<std::int32_t>(c_msg);
+      if (!columns) values = out.data<double>(c_values);
+      for (std::size_t j = 0; columns && j < total; ++j) cols[j] = out.data<double>(c_first + j);
+    };
+    locate();
+    can::CandumpRecord r;
+    while (reader.next(r)) {
+      if (r.status != can::LineStatus::frame) continue;
+      if (n >= out.capacity()) {
+        out.reserve(out.capacity() * 2);
+        locate();
+      }
+      // Rows: decode straight into the row (a skipped frame's row is written over).
+      double* row = columns ? vals.data() : values + n * k;
+      const auto d = decoder.decode(r.frame, row, present.data());
+      if (!skipped.keep(d.status)) continue;
+      t[n] = r.frame.t_ns;
+      bus[n] = r.frame.bus;
+      status[n] = static_cast<std::uint8_t>(d.status);
+      message[n] = d.message;
+      const std::size_t count = decoder.signal_count(d.message);
+      if (columns) {
+        const std::size_t first = first_column[static_cast<std::size_t>(d.message)];
+        for (std::size_t j = 0; j < first; ++j) cols[j][n] = nan;
+        for (std::size_t j = 0; j < count; ++j) cols[first + j][n] = present[j] ? vals[j] : nan;
+        for (std::size_t j = first + count; j < total; ++j) cols[j][n] = nan;
+      } else {
+        for (std::size_t j = 0; j < count; ++j) {
+          if (!present[j]) row[j] = nan;
+        }
+        for (std::size_t j = count; j < k; ++j) row[j] = nan;
+      }
+      ++n;
+    }
+  }
+  py::dict result;
+  result["t_ns"] = out.release(c_t, n), result["bus"] = out.release(c_bus, n);
+  result["status"] = out.release(c_status, n), result["message"] = out.release(c_msg, n);
+  if (columns) {
+    py::list values;
+    for (std::size_t j = 0; j < total; ++j) values.append(out.release(c_first + j, n));
+    result["columns"] = values;
+  } else {
+    result["values"] = out.release(c_values, n);
+  }
   auto stats = stats_dict(reader);
-  stats["unknown_id"] = unknown, stats["not_data_frame"] = not_data, stats["too_short"] = too_short;
-  out["stats"] = stats;
-  return out;
+  skipped.into(stats);
+  result["stats"] = stats;
+  return result;
 }
 
 // Writes frame arrays as a candump log (interface names by bus index).
@@ -331,7 +494,10 @@ void bind_can(py::module_& m) {
       py::arg("kind"), py::arg("payload"), py::arg("skip_byte"),
       "The supervisor's checksum of payload without byte skip_byte (the checksum's own byte).");
   m.def("read_candump_frames", &read_candump_frames, py::arg("path"), py::arg("strict") = false);
-  m.def("read_candump_decoded", &read_candump_decoded, py::arg("path"), py::arg("decoder"), py::arg("strict") = false);
+  m.def("read_candump_decoded", &read_candump_decoded, py::arg("path"), py::arg("decoder"), py::arg("strict") = false,
+        py::arg("columns") = false,
+        "Read and decode a candump log in one pass: t_ns, bus, status, message and values[n, max_signals] "
+        "(NaN where absent), or with columns=True one float64 array per signal of the database in 'columns'.");
   m.def("write_candump", &write_candump, py::arg("path"), py::arg("t_ns"), py::arg("bus"), py::arg("ids"),
         py::arg("extended"), py::arg("data"), py::arg("lengths"), py::arg("interfaces"));
 }

@@ -162,9 +162,21 @@ def read_candump(path: PathLike, dbc: Union[DbcLike, Mapping[str, DbcLike]], str
         out.attrs["stats"] = stats
         return out
     one = load_dbc(dbc)
-    result = _can.read_candump_decoded(path, one.decoder, strict)
+    # C++ writes the DataFrame's columns (one per signal, NaN in other messages' rows); they
+    # go into the DataFrame as they are, without a copy.
+    result = _can.read_candump_decoded(path, one.decoder, strict, True)
     stats = dict(result["stats"])
-    table = _frame_table(result, one, result["t_ns"], result["bus"], list(stats["interfaces"]))
+    bus_names = list(stats["interfaces"])
+    bus = np.asarray(result["bus"])
+    data: Dict[str, Any] = {
+        "t_ns": result["t_ns"],
+        "bus": pd.Categorical.from_codes(bus.astype(np.int16), categories=bus_names) if bus_names else bus,
+        "message": pd.Categorical.from_codes(np.asarray(result["message"]).astype(np.int16),
+                                             categories=[m["name"] for m in one.messages]),
+        "status": result["status"],
+    }
+    data.update(zip((name for names in one.columns for name in names), result["columns"]))
+    table = pd.DataFrame(data, copy=False)
     table.attrs["stats"] = stats
     return table
 

@@ -64,6 +64,52 @@ def test_read_candump_decodes_cantools_encoded_frames(tmp_path) -> None:
     assert stats["errors"] == [(14, "bad time stamp")]
 
 
+def test_read_candump_equals_cantools_and_the_python_table(tmp_path) -> None:
+    """The DataFrame whose columns C++ writes equals, exactly, the table the Python decode()
+    path builds from the frame arrays, and every value is cantools' decode of the frame;
+    lines of the fixed candump -l layout and the others (padded names, FD, remote, separators,
+    a 29-bit id, CRLF) alike."""
+    db = cantools.database.load_file(str(tcan.bundled_dbc("vehicle_esc")))
+    rng = np.random.default_rng(11)
+    lines = []
+    known = []  # (id, payload) of every frame the DBC knows, in file order
+    for k in range(3000):
+        t_us = 1_700_000_000_000_000 + 997 * k
+        can_id = int(rng.choice([0x086, 0x101, 0x102, 0x7A1]))
+        data = bytes(rng.integers(0, 256, 8, dtype=np.uint8))
+        iface = ["can0", "can1", " can0"][k % 3]
+        line = _candump_line(t_us, iface, can_id, data)
+        if k % 50 == 7:
+            line = line[:-1] + " R\n"  # direction trailer (candump -x)
+        if k % 50 == 9:
+            line = line[:-1] + "\r\n"
+        if k % 50 == 11:
+            line = f"({t_us // 1_000_000:010d}.{t_us % 1_000_000:06d}) can1 {can_id:03X}#" + ".".join(
+                f"{b:02x}" for b in data) + "\n"
+        lines.append(line)
+        if can_id != 0x7A1:
+            known.append((can_id, data))
+        if k % 100 == 0:
+            lines.append(f"({t_us // 1_000_000:010d}.{t_us % 1_000_000:06d}) can0 18FEF100##1{'00' * 12}\n")
+            lines.append(f"({t_us // 1_000_000:010d}.{t_us % 1_000_000:06d}) can0 086#R8\n")
+    path = tmp_path / "mixed.log"
+    path.write_text("".join(lines))
+    df = tcan.read_candump(path, "vehicle_esc")
+    frames = tcan._can.read_candump_frames(str(path))
+    interfaces = list(frames["stats"]["interfaces"])
+    kept = {k: np.asarray(frames[k]) for k in ("t_ns", "bus", "id", "extended", "length", "data", "kind")}
+    reference = tcan.decode(kept, "vehicle_esc", bus_names=interfaces)
+    reference = reference[reference["message"].notna()].reset_index(drop=True)
+    import pandas as pd
+
+    pd.testing.assert_frame_equal(df, reference, check_exact=True)
+    assert len(known) == len(df)
+    names = {m.frame_id: [s.name for s in m.signals] for m in db.messages}
+    for k, (can_id, data) in enumerate(known):
+        decoded = db.decode_message(can_id, data, decode_choices=False)
+        assert [df[name].iloc[k] for name in names[can_id]] == [decoded[name] for name in names[can_id]]
+
+
 def test_gzip_log_and_interface_mapping(tmp_path) -> None:
     msg, rows = _esc_frames(50)
     text = "".join(_candump_line(t, "can0", msg.frame_id, d) for t, _, d in rows)
