@@ -1,5 +1,6 @@
 #include "tyrefric/pipeline/estimate_output.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <stdexcept>
 
@@ -44,17 +45,19 @@ bool CsvEstimateWriter::write_header() noexcept {
 }
 
 bool CsvEstimateWriter::write(const FrictionState& state) noexcept {
-  std::size_t n = 0;
-  const std::size_t cap = sizeof(line_);
+  char* p = line_;
+  char* const end = line_ + sizeof(line_);
   for (std::size_t i = 0; i < estimator::kOutputColumnCount; ++i) {
     const auto& c = kOutputColumns[i];
-    const char sep = i + 1 < estimator::kOutputColumnCount ? ',' : '\n';
-    const int w = c.kind == estimator::ColumnKind::flags
-                      ? std::snprintf(line_ + n, cap - n, "%u%c", c.flags(state), sep)
-                      : std::snprintf(line_ + n, cap - n, "%.17g%c", c.value(state), sep);
-    if (w < 0 || static_cast<std::size_t>(w) >= cap - n) return false;
-    n += static_cast<std::size_t>(w);
+    // The shortest text that reads back as the same double (std::to_chars guarantees the round
+    // trip): what "%.17g" gave once parsed, at a fraction of snprintf's cost.
+    const auto r = c.kind == estimator::ColumnKind::flags ? std::to_chars(p, end, c.flags(state))
+                                                          : std::to_chars(p, end, c.value(state));
+    if (r.ec != std::errc() || r.ptr == end) return false;
+    p = r.ptr;
+    *p++ = i + 1 < estimator::kOutputColumnCount ? ',' : '\n';
   }
+  const auto n = static_cast<std::size_t>(p - line_);
   return std::fwrite(line_, 1, n, out_) == n;
 }
 

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <random>
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
@@ -367,6 +369,66 @@ TEST(EstimateOutput, CsvHeaderAndLine) {
   EXPECT_EQ(line.rfind("1.5,0.25,0,", 0), 0u);
   EXPECT_NE(line.find(",0,33,0\n"), std::string::npos);
   std::fclose(out);
+}
+
+// The CSV's numbers (std::to_chars, shortest) read back as exactly the doubles written, and as
+// exactly what the earlier "%.17g" text read back as, for every column: random values of every
+// magnitude, integers, signed zeros, subnormals, the extremes, infinities and NaN.
+TEST(EstimateOutput, CsvNumbersReadBackAsTheSameDoubles) {
+  std::mt19937_64 rng(17);
+  const double specials[] = {0.0, -0.0, 1.0, -1.5, 0.1, 1e-300, 4.9406564584124654e-324, 2.2250738585072014e-308,
+                             1.7976931348623157e308, 123456789012345678.0, 1e16, 1e-5, 0.30000000000000004,
+                             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::quiet_NaN()};
+  auto draw = [&](int k) {
+    if (k % 5 == 0) return specials[rng() % (sizeof specials / sizeof specials[0])];
+    std::uint64_t bits = rng();
+    double d;
+    std::memcpy(&d, &bits, sizeof d);
+    return std::isfinite(d) ? d : std::ldexp(static_cast<double>(rng() % 1000000), -static_cast<int>(rng() % 40));
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    estimator::FrictionState st;
+    int k = trial;
+    st.t = draw(k++);
+#define TYREFRIC_X(name, unit, can_signal, doc) st.fl.name = draw(k++), st.fr.name = draw(k++);
+    TYREFRIC_WHEEL_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
+#define TYREFRIC_X(name, unit, doc) st.vehicle.name = draw(k++);
+    TYREFRIC_VEHICLE_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
+    st.fl.flags = static_cast<std::uint32_t>(rng()), st.fr.flags = 0, st.vehicle.flags = 0xFFFFFFFFu;
+    std::FILE* out = std::tmpfile();
+    ASSERT_NE(out, nullptr);
+    pipeline::CsvEstimateWriter csv(out);
+    ASSERT_TRUE(csv.write(st));
+    std::rewind(out);
+    char buf[16384];
+    ASSERT_NE(std::fgets(buf, sizeof buf, out), nullptr);
+    std::fclose(out);
+    const char* p = buf;
+    for (std::size_t i = 0; i < estimator::kOutputColumnCount; ++i) {
+      const auto& c = estimator::kOutputColumns[i];
+      char* stop = nullptr;
+      const double got = std::strtod(p, &stop);
+      ASSERT_EQ(*stop, i + 1 < estimator::kOutputColumnCount ? ',' : '\n') << c.name;
+      if (c.kind == estimator::ColumnKind::flags) {
+        EXPECT_EQ(std::strtoull(p, nullptr, 10), c.flags(st)) << c.name;
+      } else {
+        const double want = c.value(st);
+        char old[64];
+        std::snprintf(old, sizeof old, "%.17g", want);
+        const double before = std::strtod(old, nullptr);
+        if (std::isnan(want)) {
+          EXPECT_TRUE(std::isnan(got) && std::isnan(before)) << c.name;
+        } else {
+          EXPECT_EQ(std::memcmp(&got, &want, sizeof got), 0) << c.name << ": " << std::string(p, static_cast<const char*>(stop)) << " vs " << old;
+          EXPECT_EQ(std::memcmp(&got, &before, sizeof got), 0) << c.name << ": " << std::string(p, static_cast<const char*>(stop)) << " vs " << old;
+        }
+      }
+      p = stop + 1;
+    }
+  }
 }
 
 TEST(PipelineConfig, DriveTorqueCanComeFromTheCanConfiguration) {

@@ -19,7 +19,8 @@ class CsvEstimateWriter {
  public:
   explicit CsvEstimateWriter(std::FILE* out) noexcept : out_(out) {}
   bool write_header() noexcept;
-  // One line; round-trip precision (%.17g), flag words as integers. False if the write failed.
+  // One line; each value as the shortest text that parses back to the same double
+  // (std::to_chars), flag words as integers. False if the write failed.
   bool write(const estimator::FrictionState& state) noexcept;
 
  private:
