@@ -6,17 +6,25 @@ tyrefric.replay on the same synthetic candump log of the bundled buses.
 The log carries every mapped message at its DBC rate (SAS/ESC 100 Hz, wheel speeds 50 Hz,
 S-350 250 Hz, arm-angle ADC 200 Hz, CANopen SYNC + TxPDO2 500 Hz, TxPDO1 100 Hz,
 heartbeat 10 Hz) with valid counters and checksums; the estimator steps at 200 Hz.
+
+Printed: frames/s of `tyrefric-ecu --replay` (CSV to a file) and of `tyrefric.replay` (the
+Python replay path, the baseline), each the median of --repeat runs, with their ratio; with
+--baseline-ecu OLD also an earlier build of the program on the same log (e.g. the last commit
+before a change), whose CSV must hold the same numbers.
 """
 
 from __future__ import annotations
 
 import argparse
 import pathlib
+import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from typing import Tuple
 
 import tyrefric
 
@@ -71,33 +79,75 @@ def write_log(path: pathlib.Path, seconds: float) -> int:
     return len(lines)
 
 
+def child_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run_ecu(ecu: str, config: pathlib.Path, log: pathlib.Path, out: pathlib.Path, repeat: int) -> Tuple[float, float]:
+    """Median wall and CPU seconds of `ecu --replay log`."""
+    wall, cpu = [], []
+    for _ in range(repeat):
+        start, start_cpu = time.perf_counter(), child_cpu()
+        run = subprocess.run([ecu, "--config", str(config), "--replay", str(log), "--output", str(out)],
+                             capture_output=True, text=True)
+        wall.append(time.perf_counter() - start)
+        cpu.append(child_cpu() - start_cpu)
+        if run.returncode != 0:
+            raise SystemExit(f"{ecu}: {run.stderr.strip()}")
+    return statistics.median(wall), statistics.median(cpu)
+
+
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__)
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=60.0)
     parser.add_argument("--ecu", default=shutil.which("tyrefric-ecu"))
+    parser.add_argument("--baseline-ecu", default=None, help="an earlier tyrefric-ecu to compare with")
+    parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     config = tyrefric.default_config_path()
     with tempfile.TemporaryDirectory() as tmp:
         log = pathlib.Path(tmp) / "bench.log"
         frames = write_log(log, args.seconds)
-        print(f"log: {frames} frames, {args.seconds:g} s of driving, {log.stat().st_size / 1e6:.1f} MB")
-        if args.ecu:
-            start = time.perf_counter()
-            run = subprocess.run([args.ecu, "--config", str(config), "--replay", str(log), "--output",
-                                  str(pathlib.Path(tmp) / "out.csv")], capture_output=True, text=True)
-            elapsed = time.perf_counter() - start
-            if run.returncode != 0:
-                print(run.stderr, file=sys.stderr)
-                return 1
-            print(f"tyrefric-ecu --replay (CSV to a file): {elapsed:.3f} s, {frames / elapsed:,.0f} frames/s, "
-                  f"{args.seconds / elapsed:,.0f}x real time")
+        print(f"log: {frames} frames, {args.seconds:g} s of driving, {log.stat().st_size / 1e6:.1f} MB; "
+              f"load average {' '.join(open('/proc/loadavg').read().split()[:3])}")
         cfg = tyrefric.load_config(config)
-        start = time.perf_counter()
-        out = tyrefric.replay(log, cfg)
-        elapsed = time.perf_counter() - start
-        print(f"tyrefric.replay (DataFrame): {elapsed:.3f} s, {frames / elapsed:,.0f} frames/s, "
-              f"{len(out)} estimates, {args.seconds / elapsed:,.0f}x real time")
+        wall, cpu = [], []
+        for _ in range(args.repeat):
+            start, start_cpu = time.perf_counter(), time.process_time()
+            out = tyrefric.replay(log, cfg)
+            wall.append(time.perf_counter() - start)
+            cpu.append(time.process_time() - start_cpu)
+        py = statistics.median(wall), statistics.median(cpu)
+
+        def row(label: str, seconds: Tuple[float, float]) -> None:
+            # CPU time too: on a shared machine the wall time mostly measures the other jobs.
+            print(f"{label:44s} wall {seconds[0]:6.3f} s {frames / seconds[0]:11,.0f} frames/s | "
+                  f"CPU {seconds[1]:6.3f} s {frames / seconds[1]:11,.0f} frames/s {py[1] / seconds[1]:6.2f}x "
+                  f"tyrefric.replay | {args.seconds / seconds[0]:6,.0f}x real time")
+
+        print(f"medians of {args.repeat} runs; {len(out)} estimates")
+        row("tyrefric.replay (DataFrame; baseline)", py)
+        if args.ecu:
+            csv = pathlib.Path(tmp) / "out.csv"
+            row("tyrefric-ecu --replay (CSV to a file)", run_ecu(args.ecu, config, log, csv, args.repeat))
+            if args.baseline_ecu:
+                old = pathlib.Path(tmp) / "old.csv"
+                row("earlier tyrefric-ecu (--baseline-ecu)", run_ecu(args.baseline_ecu, config, log, old, args.repeat))
+                same = _same_numbers(csv, old)
+                print(f"CSV of both builds: {'the same doubles' if same else 'DIFFERENT'}")
+                if not same:
+                    return 1
     return 0
+
+
+def _same_numbers(a: pathlib.Path, b: pathlib.Path) -> bool:
+    """Both CSVs hold the same header and, parsed, the same doubles (the text may differ)."""
+    import numpy as np
+
+    ha, hb = a.read_text().split("\n", 1)[0], b.read_text().split("\n", 1)[0]
+    va, vb = np.loadtxt(a, delimiter=",", skiprows=1, ndmin=2), np.loadtxt(b, delimiter=",", skiprows=1, ndmin=2)
+    return ha == hb and va.shape == vb.shape and bool(np.array_equal(va, vb, equal_nan=True))
 
 
 if __name__ == "__main__":
