@@ -100,8 +100,10 @@ def compute_checksum(kind: str, payload: bytes, skip_byte: typing.SupportsInt | 
     """
 def expected_checksum(kind: str, payload: bytes, checksum_byte: typing.SupportsInt | typing.SupportsIndex, counter: typing.SupportsInt | typing.SupportsIndex = 0, data_id: typing.SupportsInt | typing.SupportsIndex = 0, data_id_mode: str = 'both', data_id_list: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> int:
     ...
-def read_candump_decoded(path: str, decoder: Decoder, strict: bool = False) -> dict:
-    ...
+def read_candump_decoded(path: str, decoder: Decoder, strict: bool = False, columns: bool = False) -> dict:
+    """
+    Read and decode a candump log in one pass: t_ns, bus, status, message and values[n, max_signals] (NaN where absent), or with columns=True one float64 array per signal of the database in 'columns'.
+    """
 def read_candump_frames(path: str, strict: bool = False) -> dict:
     ...
 def write_candump(path: str, t_ns: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], bus: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8], ids: typing.Annotated[numpy.typing.ArrayLike, numpy.uint32], extended: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8], data: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8], lengths: typing.Annotated[numpy.typing.ArrayLike, numpy.uint8], interfaces: collections.abc.Sequence[str]) -> None:
