@@ -394,6 +394,9 @@ int run(const Options& o) {
   // at the end (live: after SIGINT/SIGTERM), so no failure or stop leaves a partial file
   // or a truncated old one (a killed process leaves only its hidden temporary file).
   std::FILE* out = stdout;
+  // A 1 MB stdio buffer for the CSV file (a replay writes ~200 kB/s of log time): 256 times
+  // fewer write calls than the default. Declared first, so it outlives the FILE.
+  std::vector<char> out_buffer;
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> out_file(nullptr, &std::fclose);
   std::unique_ptr<StagedFile> staged_output, staged_tx_log;
   if (!o.output.empty()) {
@@ -402,6 +405,8 @@ int run(const Options& o) {
     out_file.reset(std::fopen(path.c_str(), "w"));
     if (!out_file) throw FileError("--output '" + o.output + "': cannot open for writing: " + std::strerror(errno));
     out = out_file.get();
+    out_buffer.resize(std::size_t{1} << 20);
+    std::setvbuf(out, out_buffer.data(), _IOFBF, out_buffer.size());
   }
   pipeline::CsvEstimateWriter csv(out);  // header once every input is open (no header on failure)
   std::unique_ptr<pipeline::EstimateFrameEncoder> encoder;

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace tyrefric::pipeline {
@@ -49,12 +50,29 @@ bool CsvEstimateWriter::write(const FrictionState& state) noexcept {
   char* const end = line_ + sizeof(line_);
   for (std::size_t i = 0; i < estimator::kOutputColumnCount; ++i) {
     const auto& c = kOutputColumns[i];
-    // The shortest text that reads back as the same double (std::to_chars guarantees the round
-    // trip): what "%.17g" gave once parsed, at a fraction of snprintf's cost.
-    const auto r = c.kind == estimator::ColumnKind::flags ? std::to_chars(p, end, c.flags(state))
-                                                          : std::to_chars(p, end, c.value(state));
-    if (r.ec != std::errc() || r.ptr == end) return false;
-    p = r.ptr;
+    std::uint64_t bits = 0;
+    double value = 0.0;
+    if (c.kind == estimator::ColumnKind::flags) {
+      bits = c.flags(state);
+    } else {
+      value = c.value(state);
+      std::memcpy(&bits, &value, sizeof bits);
+    }
+    LastText& last = last_[i];
+    if (last.size == 0 || last.bits != bits) {
+      // The shortest text that reads back as the same double (std::to_chars guarantees the
+      // round trip): what "%.17g" gave once parsed, at a fraction of snprintf's cost.
+      char* const text_end = last.text + sizeof last.text;
+      const auto r = c.kind == estimator::ColumnKind::flags
+                         ? std::to_chars(last.text, text_end, static_cast<std::uint32_t>(bits))
+                         : std::to_chars(last.text, text_end, value);
+      if (r.ec != std::errc()) return false;
+      last.bits = bits;
+      last.size = static_cast<std::uint8_t>(r.ptr - last.text);
+    }
+    if (static_cast<std::size_t>(end - p) <= last.size) return false;
+    std::memcpy(p, last.text, last.size);
+    p += last.size;
     *p++ = i + 1 < estimator::kOutputColumnCount ? ',' : '\n';
   }
   const auto n = static_cast<std::size_t>(p - line_);

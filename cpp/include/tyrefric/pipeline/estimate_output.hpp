@@ -24,8 +24,16 @@ class CsvEstimateWriter {
   bool write(const estimator::FrictionState& state) noexcept;
 
  private:
+  // Each column's last value (its bits) and text: most values repeat from one sample to the
+  // next (92 % in a replay of the bundled drive), and the same double gives the same text.
+  struct LastText {
+    std::uint64_t bits = 0;
+    std::uint8_t size = 0;  // 0: nothing written yet
+    char text[31] = {};
+  };
   std::FILE* out_;
   char line_[16384];
+  LastText last_[estimator::kOutputColumnCount];
 };
 
 // Encodes a FrictionState into the two output frames with their rolling counters, at the
