@@ -54,17 +54,20 @@ double trail_over_length_from_adhesion(double adhesion_fraction) noexcept {
 }
 
 namespace {
-// cbrt to about 1e-6 (relative), for the solver's start only: the exponent divided by three in
-// the bits, then two Newton steps on y^3 = x (a fraction of libm's cbrt). Positive normal x
-// well above the underflow limit; the caller uses std::cbrt otherwise.
+// cbrt to about 1e-13 (relative), for the solver's start only: the exponent divided by three in
+// the bits (within 3.2 %), then two Halley steps on y^3 = x (cubic convergence: 3e-5, then
+// round-off; a fraction of libm's cbrt). Positive normal x well above the underflow limit; the
+// caller uses std::cbrt otherwise.
 double rough_cbrt(double x) noexcept {
   std::uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
   bits = bits / 3 + 0x2A9F7893782DA1CEull;
   double y;
   std::memcpy(&y, &bits, sizeof y);
-  y -= (y * y * y - x) / (3.0 * y * y);
-  y -= (y * y * y - x) / (3.0 * y * y);
+  for (int i = 0; i < 2; ++i) {
+    const double y3 = y * y * y;
+    y *= (y3 + 2.0 * x) / (2.0 * y3 + x);
+  }
   return y;
 }
 }  // namespace
@@ -76,14 +79,18 @@ AdhesionSolution solve_adhesion_from_trail(double trail_over_length) noexcept {
   const double rho = trail_over_length;
   // Root of p(l) = l^3 - rho (1 + l + l^2) on [0, 1]: p(0) = -rho < 0, p(1) = 1 - 3 rho > 0,
   // and p has exactly one root there because t/a is monotonic in lambda.
-  // Start: l = s cbrt(1 + l + l^2) with s = cbrt(rho) gives l = s + s^2/3 + O(s^3); the cubic
-  // term is chosen so that the start is exact at rho = 1/3 (l = 1). It is within 5e-3 of the
-  // root on the whole interval, so Newton needs about three steps.
-  constexpr double kCubic = 0.43916632017896;  // (1 - s1 - s1^2/3) / s1^3, s1 = cbrt(1/3)
-  // A Newton step this small (relative) leaves an error of order its square: below round-off.
-  constexpr double kStepTolerance = 1e-9;
+  // Start: l = s cbrt(1 + l + l^2) with s = cbrt(rho), i.e. l = s + s^2 q(s) with q(0) = 1/3;
+  // q is a degree-6 fit (weighted least squares towards minimax on s in [0, cbrt(1/3)]) within
+  // 5.3e-9 of the root, relative, on the whole interval. One Halley step (cubic convergence,
+  // error constant about 1.3 relative) then lands below round-off, so the loop usually ends
+  // after one evaluation; the safeguarded loop stays for any input the fit misjudges.
+  constexpr double kQ[7] = {0.33333387756414906, 0.33331570262024207, 0.09895167111275732, 0.0773212066515141,
+                            0.0018463789490316546, 0.004969127548813873, -0.010580505170477154};
+  // A Halley step this small (relative) leaves an error of order 1.3 times its cube: below round-off.
+  constexpr double kStepTolerance = 1e-6;
   const double s = rho > 1e-290 ? rough_cbrt(rho) : std::cbrt(rho);
-  double l = std::min(1.0, s + s * s * (1.0 / 3.0 + kCubic * s));
+  const double q = kQ[0] + s * (kQ[1] + s * (kQ[2] + s * (kQ[3] + s * (kQ[4] + s * (kQ[5] + s * kQ[6])))));
+  double l = std::min(1.0, s + s * s * q);
   double lo = 0.0, hi = 1.0;
   int iter = 0;
   while (iter < 100) {
@@ -94,7 +101,9 @@ AdhesionSolution solve_adhesion_from_trail(double trail_over_length) noexcept {
     const double dp = 3.0 * l * l - rho * (1.0 + 2.0 * l);
     double next = 0.5 * (lo + hi);
     if (dp > 0.0) {
-      next = l - p / dp;
+      // Halley: l - 2 p p' / (2 p'^2 - p p''); plain Newton where that denominator is not positive.
+      const double denominator = 2.0 * dp * dp - p * (6.0 * l - 2.0 * rho);
+      next = denominator > 0.0 ? l - 2.0 * p * dp / denominator : l - p / dp;
       // Converged: tested before the bracket safeguard, since a step to within round-off of the
       // root can land on (or just beyond) the bracket end that this very step has set.
       if (std::fabs(next - l) <= kStepTolerance * l) {
@@ -102,7 +111,7 @@ AdhesionSolution solve_adhesion_from_trail(double trail_over_length) noexcept {
         break;
       }
     }
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // keep Newton inside the bracket
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // keep the step inside the bracket
     if (next == l) break;  // the bracket has shrunk to round-off
     l = next;
   }
@@ -178,7 +187,8 @@ BrushInversionResult invert_unchecked(double fy, double mz, double fz, double ha
     return out;  // invalid_input, all zeros
   }
   const double a = half_length;
-  out.mu_used = std::hypot(fx, fy) / fz;  // docs/method.md 6 step 4
+  // docs/method.md 6 step 4; hypot(0, fy) is |fy| exactly, without the libm call.
+  out.mu_used = (fx == 0.0 ? std::fabs(fy) : std::hypot(fx, fy)) / fz;
   if (std::fabs(fy) < limits.min_lateral_force) {
     out.adhesion_fraction = 1.0;
     out.transition_point = -a;
