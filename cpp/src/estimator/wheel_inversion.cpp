@@ -24,7 +24,11 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
                                    std::isfinite(sigma_mz) ? sigma_mz : sigma_.aligning_moment, sigma_.wheel_load,
                                    sigma_.half_length};
   const tyre::InversionLimits limits{adhesion_min_, adhesion_max_, min_lateral_force_};
-  const tyre::InversionResult b = characteristic_.invert(fy, mz, fz, half_length, 0.0, sigma, limits);
+  // The same Jacobian with only the model errors (below), evaluated at this solution.
+  const double model_fy = model_error_.lateral_force_relative * std::fabs(fy);
+  const double model_mz = model_error_.trail_relative * std::fabs(mz);
+  const tyre::InversionSigma model{model_fy, model_mz, 0.0, 0.0};
+  const tyre::InversionResult b = characteristic_.invert(fy, mz, fz, half_length, 0.0, sigma, limits, &model);
   WheelInversionResult out;
   out.adhesion_fraction = b.adhesion_fraction;
   out.trail = b.trail;
@@ -66,13 +70,7 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
     out.mu_potential_std = std::fmax(out.mu_potential_std, upper_std);
     // The same Jacobian with only the model errors: the part of sigma that is the same on the next
     // sample (a wrong split or trail stays wrong), which the fusion keeps as a floor.
-    const double model_fy = model_error_.lateral_force_relative * std::fabs(fy);
-    const double model_mz = model_error_.trail_relative * std::fabs(mz);
-    if (model_fy > 0.0 || model_mz > 0.0) {
-      const tyre::InversionSigma model{model_fy, model_mz, 0.0, 0.0};
-      const tyre::InversionResult m = characteristic_.invert(fy, mz, fz, half_length, 0.0, model, limits);
-      out.mu_potential_model_std = std::isfinite(m.mu_potential_std) ? m.mu_potential_std : out.mu_potential_std;
-    }
+    if (model_fy > 0.0 || model_mz > 0.0) out.mu_potential_model_std = b.mu_potential_second_std;
   }
   return out;
 }

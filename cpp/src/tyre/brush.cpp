@@ -179,8 +179,12 @@ LogMuJacobian brush_log_mu_jacobian(double fy, double fz, double half_length,
 }
 
 namespace {
+// A non-finite second sigma reads 0: what checked() made of a second inversion that produced it.
+double finite_or_zero(double v) noexcept { return finite(v) ? v : 0.0; }
+
 BrushInversionResult invert_unchecked(double fy, double mz, double fz, double half_length, double fx,
-                                      const InversionSigma& sigma, const InversionLimits& limits) noexcept {
+                                      const InversionSigma& sigma, const InversionLimits& limits,
+                                      const InversionSigma* second_sigma) noexcept {
   BrushInversionResult out;
   if (!finite(fy) || !finite(mz) || !finite(fz) || !finite(half_length) || !finite(fx) ||
       fz <= 0.0 || half_length <= 0.0) {
@@ -214,14 +218,16 @@ BrushInversionResult invert_unchecked(double fy, double mz, double fz, double ha
     out.regime = BrushRegime::full_adhesion;
     return out;
   }
-  const double sfy = sigma.fy, sfz = sigma.fz;
   if (l < limits.adhesion_min) {
     // At the limit the whole force is the potential (docs/method.md 6); Fy route only.
     out.regime = BrushRegime::full_sliding;
     out.mu_potential_fy = out.mu_used;
     out.mu_available = 0.0;
-    const double rel = std::hypot(sfy / fy, sfz / fz);
-    out.mu_potential_std = out.mu_used * rel;
+    const auto std_for = [&](const InversionSigma& s) noexcept {
+      return out.mu_used * std::hypot(s.fy / fy, s.fz / fz);
+    };
+    out.mu_potential_std = std_for(sigma);
+    if (second_sigma) out.mu_potential_second_std = finite_or_zero(std_for(*second_sigma));
     return out;
   }
   const double l3 = l * l * l;
@@ -230,9 +236,13 @@ BrushInversionResult invert_unchecked(double fy, double mz, double fz, double ha
   out.mu_potential_fy = std::fabs(fy) / (fz * (1.0 - l3));          // thesis eq. 6.23
   out.mu_available = out.mu_potential_fy - out.mu_used;
   const LogMuJacobian j = brush_log_mu_jacobian(fy, fz, a, l);
-  const double rel = std::sqrt(std::pow(j.d_fy * sfy, 2) + std::pow(j.d_mz * sigma.mz, 2) +
-                               std::pow(j.d_fz * sfz, 2) + std::pow(j.d_half_length * sigma.half_length, 2));
-  out.mu_potential_std = out.mu_potential_fy * rel;
+  const auto std_for = [&](const InversionSigma& s) noexcept {
+    const double rel = std::sqrt(std::pow(j.d_fy * s.fy, 2) + std::pow(j.d_mz * s.mz, 2) +
+                                 std::pow(j.d_fz * s.fz, 2) + std::pow(j.d_half_length * s.half_length, 2));
+    return out.mu_potential_fy * rel;
+  };
+  out.mu_potential_std = std_for(sigma);
+  if (second_sigma) out.mu_potential_second_std = finite_or_zero(std_for(*second_sigma));
   if (!finite(out.mu_potential_std)) {  // only at lambda -> 1 in round-off: not observable
     out = BrushInversionResult{};
     out.adhesion_fraction = l;
@@ -244,8 +254,8 @@ BrushInversionResult invert_unchecked(double fy, double mz, double fz, double ha
 
 BrushInversionResult brush_invert(double fy, double mz, double fz, double half_length, double fx,
                                   const InversionSigma& sigma,
-                                  const InversionLimits& limits) noexcept {
-  return checked(invert_unchecked(fy, mz, fz, half_length, fx, sigma, limits));
+                                  const InversionLimits& limits, const InversionSigma* second_sigma) noexcept {
+  return checked(invert_unchecked(fy, mz, fz, half_length, fx, sigma, limits, second_sigma));
 }
 
 BrushSensitivity brush_sensitivity(double adhesion_fraction) noexcept {

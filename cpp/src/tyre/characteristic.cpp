@@ -277,9 +277,9 @@ TyreCharacteristic::Range TyreCharacteristic::observable_utilisation(double fz, 
 }
 
 InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, double half_length, double fx,
-                                           const InversionSigma& sigma,
-                                           const InversionLimits& limits) const noexcept {
-  if (kind_ == Kind::brush) return brush_invert(fy, mz, fz, half_length, fx, sigma, limits);
+                                           const InversionSigma& sigma, const InversionLimits& limits,
+                                           const InversionSigma* second_sigma) const noexcept {
+  if (kind_ == Kind::brush) return brush_invert(fy, mz, fz, half_length, fx, sigma, limits, second_sigma);
   InversionResult out;
   if (!finite(fy) || !finite(mz) || !finite(fz) || !finite(fx) || fz <= 0.0) return out;  // invalid_input
   out.mu_used = std::hypot(fx, fy) / fz;  // docs/method.md 6 step 4
@@ -367,13 +367,20 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
     return out;
   }
   if (place == Place::below) u = 1.0;  // beyond the branch's end: the tyre is at its limit
-  const double sfy = sigma.fy, sfz = sigma.fz;
+  // A non-finite second sigma reads 0: what checked() made of a second inversion that produced it.
+  const auto with_second = [&](auto std_for) noexcept {
+    out.mu_potential_std = std_for(sigma);
+    if (second_sigma) {
+      const double second = std_for(*second_sigma);
+      out.mu_potential_second_std = finite(second) ? second : 0.0;
+    }
+  };
   if (u > u_sat || !(d_du < 0.0)) {
     // At the limit the whole force is the potential (docs/method.md 6); Fy route only.
     out.regime = InversionRegime::full_sliding;
     out.adhesion_fraction = 0.0;
     out.mu_potential_fy = out.mu_used;
-    out.mu_potential_std = out.mu_used * std::hypot(sfy / fy, sfz / fz);
+    with_second([&](const InversionSigma& s) noexcept { return out.mu_used * std::hypot(s.fy / fy, s.fz / fz); });
     return checked(out);
   }
   const double lambda = std::cbrt(std::max(0.0, 1.0 - u));
@@ -389,7 +396,9 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
   const double j_fy = 1.0 / fy + t * k;
   const double j_mz = k;
   const double j_fz = -1.0 / fz + d_dfz / (u * d_du);
-  out.mu_potential_std = mu * std::sqrt(std::pow(j_fy * sfy, 2) + std::pow(j_mz * sigma.mz, 2) + std::pow(j_fz * sfz, 2));
+  with_second([&](const InversionSigma& s) noexcept {
+    return mu * std::sqrt(std::pow(j_fy * s.fy, 2) + std::pow(j_mz * s.mz, 2) + std::pow(j_fz * s.fz, 2));
+  });
   return checked(out);
 }
 

@@ -30,7 +30,7 @@ const char* to_string(BrushRegime regime) noexcept;
 double trail_over_length_from_adhesion(double adhesion_fraction) noexcept;
 
 // Exact inverse of trail_over_length_from_adhesion on [0, 1/3]; inputs are clamped
-// to that range (a non-finite input gives 0). Safeguarded Newton, to round-off.
+// to that range (a non-finite input gives 0). Safeguarded Halley from a fitted start, to round-off.
 double adhesion_from_trail(double trail_over_length) noexcept;
 
 namespace detail {
@@ -81,15 +81,21 @@ struct BrushInversionResult {
   double mu_used = 0.0;            // sqrt(Fx^2 + Fy^2)/Fz
   double mu_available = 0.0;       // mu_potential - mu_used (0 where not observable)
   double mu_potential_std = 0.0;   // first-order sigma of mu_potential; 0 where not observable
+  // The same first-order sigma for the inputs' sigmas `second_sigma` (the model errors alone, in the
+  // estimator) at the same solution: what a second inversion with those sigmas would report
+  // (0 where that is not finite, where not observable, or without second_sigma).
+  double mu_potential_second_std = 0.0;
   BrushRegime regime = BrushRegime::invalid_input;
 };
 
 // Inversion (docs/method.md 6): from Fy [N], Mz [N m], Fz [N], a [m] and Fx [N] to lambda
 // and the friction potential. mu_potential_* are reported only where observable;
 // the regime says which numbers carry information.
+// `second_sigma` (optional) fills mu_potential_second_std without solving again.
 BrushInversionResult brush_invert(double fy, double mz, double fz, double half_length, double fx,
                                   const InversionSigma& sigma,
-                                  const InversionLimits& limits = InversionLimits{}) noexcept;
+                                  const InversionLimits& limits = InversionLimits{},
+                                  const InversionSigma* second_sigma = nullptr) noexcept;
 
 // Sensitivities at constant slip angle, as functions of the adhesion fraction
 // (thesis Fig. 71): d(Fy/Fz)/d mu = 1 - 3 lambda^2 + 2 lambda^3 and

@@ -73,7 +73,8 @@ class TyreCharacteristic {
   // brush-equivalent lambda = (1 - u)^(1/3).
   InversionResult invert(double fy, double mz, double fz, double half_length, double fx,
                          const InversionSigma& sigma,
-                         const InversionLimits& limits = InversionLimits{}) const noexcept;
+                         const InversionLimits& limits = InversionLimits{},
+                         const InversionSigma* second_sigma = nullptr) const noexcept;
 
   // Table only (0 for the brush): T(u; Fz, mu) on the Fy-sign side `fy_sign` (+1 / -1),
   // interpolated like the inversion does (curves blended at the same relative position along
