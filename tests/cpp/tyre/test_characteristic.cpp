@@ -38,6 +38,36 @@ std::string table_error(const CharacteristicTableData& d) {
 
 }  // namespace
 
+TEST(Characteristic, SecondSigmaIsASecondInversionsSigmaExactly) {
+  // The estimator's model-error sigma comes from the first solution (one inversion, not two):
+  // it must be bit for bit what inverting again with those sigmas reports, and change nothing else.
+  CharacteristicTableData d;
+  d.name = "brush table";
+  d.curves = {brush_curve(2000.0, 0.5, 0.04), brush_curve(2000.0, 1.0, 0.045), brush_curve(6000.0, 0.5, 0.06),
+              brush_curve(6000.0, 1.0, 0.065)};
+  const InversionSigma sigma{20.0, 1.0, 50.0, 0.002};
+  const InversionSigma second{60.0, 2.5, 0.0, 0.0};
+  int compared = 0;
+  for (const TyreCharacteristic& c : {TyreCharacteristic::brush(), TyreCharacteristic::table(d)})
+    for (double mu : {0.3, 0.8, 1.1})
+      for (double fz : {2500.0, 4500.0})
+        for (double alpha_deg : {-6.0, -1.0, 0.0, 0.3, 1.0, 3.0, 8.0, 20.0}) {
+          const auto f = brush_forward(mu, fz, 0.05, alpha_deg * M_PI / 180.0, 60000.0);
+          const InversionLimits limits{};
+          const auto one = c.invert(f.fy, f.mz, fz, 0.05, 0.0, sigma, limits, &second);
+          const auto plain = c.invert(f.fy, f.mz, fz, 0.05, 0.0, sigma, limits);
+          const auto again = c.invert(f.fy, f.mz, fz, 0.05, 0.0, second, limits);
+          EXPECT_EQ(one.regime, plain.regime);
+          EXPECT_EQ(one.adhesion_fraction, plain.adhesion_fraction);
+          EXPECT_EQ(one.mu_potential_fy, plain.mu_potential_fy);
+          EXPECT_EQ(one.mu_potential_std, plain.mu_potential_std);
+          EXPECT_EQ(plain.mu_potential_second_std, 0.0);
+          EXPECT_EQ(one.mu_potential_second_std, again.mu_potential_std) << "alpha " << alpha_deg << " deg";
+          compared += one.mu_potential_second_std > 0.0;
+        }
+  EXPECT_GT(compared, 20);  // partial and full sliding of both kinds, not only zeros
+}
+
 TEST(Characteristic, BrushKindIsBrushInvertExactly) {
   const TyreCharacteristic brush = TyreCharacteristic::brush();
   EXPECT_EQ(brush.kind(), TyreCharacteristic::Kind::brush);
