@@ -1,6 +1,7 @@
 #include "tyrefric/geometry/corner_moments.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -51,26 +52,53 @@ double CornerKinematics::lever_arm(const SteeringAxisPose& pose, const Eigen::Ma
   return rod.lever_arm;
 }
 
-CornerMoments CornerKinematics::external_moments(double fy, double fz, double steer, double arm_angle) const noexcept {
+void CornerKinematics::add_steer(AngleGeometry& g, double steer, double arm_angle) const noexcept {
+  const Eigen::Matrix3d steer_rotation = axis().steer_rotation(g.pose, steer);  // one sincos for both points
+  g.lever_arm = lever_arm(g.pose, steer_rotation, steer, arm_angle, &g.lever_valid, &g.lever_extrapolated);
+  g.wheel = axis().wheel(g.pose, steer_rotation);
+}
+
+namespace {
+std::uint64_t bits_of(double v) noexcept {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+}  // namespace
+
+const CornerKinematics::AngleGeometry& CornerKinematics::remembered(double steer, double arm_angle) noexcept {
+  const std::uint64_t arm_bits = bits_of(arm_angle), steer_bits = bits_of(steer);
+  if (!memo_.pose_known || arm_bits != memo_.arm_bits) {
+    memo_.geometry.pose = axis().pose(arm_angle);
+    memo_.arm_bits = arm_bits;
+    memo_.pose_known = true;
+    memo_.steer_known = false;
+  }
+  if (!memo_.steer_known || steer_bits != memo_.steer_bits) {
+    add_steer(memo_.geometry, steer, arm_angle);
+    memo_.steer_bits = steer_bits;
+    memo_.steer_known = true;
+  }
+  return memo_.geometry;
+}
+
+CornerMoments CornerKinematics::external_moments(const AngleGeometry& g, double fy, double fz) const noexcept {
   CornerMoments m;
-  const SteeringAxisPose pose = axis().pose(arm_angle);
-  const Eigen::Matrix3d steer_rotation = axis().steer_rotation(pose, steer);  // one sincos for both points
+  const SteeringAxisPose& pose = g.pose;
   m.caster_angle = pose.caster;
   m.kingpin_angle = pose.kingpin;
   m.axis_vertical = pose.axis.z();
-  m.lever_arm = lever_arm(pose, steer_rotation, steer, arm_angle, &m.valid, &m.lever_extrapolated);
-  m.valid = m.valid && std::fabs(m.lever_arm) >= kMinLeverArm && pose.axis.z() >= kMinAxisVertical;
-  const WheelPose wheel = axis().wheel(pose, steer_rotation);
-  m.caster = moment_about_axis(pose, wheel.contact, fy * wheel.lateral);  // docs/method.md 3, caster part
+  m.lever_arm = g.lever_arm;
+  m.lever_extrapolated = g.lever_extrapolated;
+  m.valid = g.lever_valid && std::fabs(m.lever_arm) >= kMinLeverArm && pose.axis.z() >= kMinAxisVertical;
+  m.caster = moment_about_axis(pose, g.wheel.contact, fy * g.wheel.lateral);  // docs/method.md 3, caster part
   if (vertical_.mode != VerticalLoadMoment::none) {
-    m.vertical = moment_about_axis(pose, wheel.contact, Eigen::Vector3d(0.0, 0.0, fz));
+    m.vertical = moment_about_axis(pose, g.wheel.contact, Eigen::Vector3d(0.0, 0.0, fz));
   }
   return m;
 }
 
-CornerMoments CornerKinematics::from_tie_rod_force(double tie_rod_force, double fy, double fz, double steer,
-                                                   double arm_angle) const noexcept {
-  CornerMoments m = external_moments(fy, fz, steer, arm_angle);
+CornerMoments CornerKinematics::with_tie_rod_force(CornerMoments m, double tie_rod_force) const noexcept {
   if (!m.valid) return m;
   m.total = (tie_rod_force + reset_tie_rod_force_) * m.lever_arm;  // docs/method.md 3, the chain's zero
   m.pneumatic = m.total - m.caster - m.vertical;  // docs/method.md 3
@@ -78,11 +106,34 @@ CornerMoments CornerKinematics::from_tie_rod_force(double tie_rod_force, double 
   return m;
 }
 
-double CornerKinematics::tie_rod_force(double fy, double mz, double fz, double steer, double arm_angle) const noexcept {
-  const CornerMoments m = external_moments(fy, fz, steer, arm_angle);
+double CornerKinematics::balancing_force(const CornerMoments& m, double mz) const noexcept {
   if (!m.valid) return 0.0;
   const double total = m.caster + m.vertical + mz * m.axis_vertical;
   return total / m.lever_arm - reset_tie_rod_force_;
+}
+
+CornerMoments CornerKinematics::from_tie_rod_force(double tie_rod_force, double fy, double fz, double steer,
+                                                   double arm_angle) const noexcept {
+  AngleGeometry g;
+  g.pose = axis().pose(arm_angle);
+  add_steer(g, steer, arm_angle);
+  return with_tie_rod_force(external_moments(g, fy, fz), tie_rod_force);
+}
+
+CornerMoments CornerKinematics::from_tie_rod_force(double tie_rod_force, double fy, double fz, double steer,
+                                                   double arm_angle) noexcept {
+  return with_tie_rod_force(external_moments(remembered(steer, arm_angle), fy, fz), tie_rod_force);
+}
+
+double CornerKinematics::tie_rod_force(double fy, double mz, double fz, double steer, double arm_angle) const noexcept {
+  AngleGeometry g;
+  g.pose = axis().pose(arm_angle);
+  add_steer(g, steer, arm_angle);
+  return balancing_force(external_moments(g, fy, fz), mz);
+}
+
+double CornerKinematics::tie_rod_force(double fy, double mz, double fz, double steer, double arm_angle) noexcept {
+  return balancing_force(external_moments(remembered(steer, arm_angle), fy, fz), mz);
 }
 
 }  // namespace tyrefric::geometry

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <utility>
 
 #include "eigen_near.hpp"
 #include "tyrefric/estimator/config.hpp"
@@ -296,4 +298,31 @@ TEST(CornerKinematics, LeverArmTableReplacesTheComputedLever) {
     }
   }
   EXPECT_TRUE(left.from_tie_rod_force(1.0, 0, 0, 30 * kDeg, 0.0).lever_extrapolated);
+}
+
+TEST(CornerKinematics, RememberedGeometryGivesTheSameBitsAsComputingAgain) {
+  // A non-const object reuses the last angles' geometry (held CAN signals); a const one computes
+  // every call. Over held, changed, one-of-two-changed, -0.0 / 0.0 and NaN angles, both directions
+  // must give the same bits.
+  CornerKinematics remembering(default_left(), Side::left, std::nullopt,
+                               {VerticalLoadMoment::relative_to_reset, 4500.0, 0.02, 30.0, 5.0});
+  const CornerKinematics& computing = remembering;
+  const double nan = std::nan("");
+  const double angles[][2] = {{0.1, 0.05}, {0.1, 0.05}, {0.1, 0.06}, {0.12, 0.06}, {0.12, 0.06}, {0.0, 0.0},
+                              {-0.0, 0.0}, {0.0, -0.0}, {nan, 0.02}, {nan, 0.02}, {0.3, nan}, {-0.2, -0.1}};
+  int i = 0;
+  for (const auto& a : angles) {
+    const double fy = 1000.0 + 100.0 * i, fz = 4000.0 - 50.0 * i, force = -800.0 + 30.0 * i++;
+    const CornerMoments x = remembering.from_tie_rod_force(force, fy, fz, a[0], a[1]);
+    const CornerMoments y = computing.from_tie_rod_force(force, fy, fz, a[0], a[1]);
+    for (const auto& [u, v] : {std::pair{x.total, y.total}, {x.caster, y.caster}, {x.vertical, y.vertical},
+                               {x.tyre, y.tyre}, {x.lever_arm, y.lever_arm}, {x.caster_angle, y.caster_angle},
+                               {x.kingpin_angle, y.kingpin_angle}, {x.axis_vertical, y.axis_vertical}}) {
+      EXPECT_EQ(std::memcmp(&u, &v, sizeof u), 0) << "steer " << a[0] << ", arm " << a[1] << ": " << u << " vs " << v;
+    }
+    EXPECT_EQ(x.valid, y.valid);
+    const double f = remembering.tie_rod_force(fy, -30.0, fz, a[0], a[1]);
+    const double g = computing.tie_rod_force(fy, -30.0, fz, a[0], a[1]);
+    EXPECT_EQ(std::memcmp(&f, &g, sizeof f), 0);
+  }
 }

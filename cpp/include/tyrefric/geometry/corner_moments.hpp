@@ -60,19 +60,49 @@ class CornerKinematics {
   // Throws std::invalid_argument if the lever at the reset state is unusable (relative_to_reset).
   // Measured tie-rod force [N, tension > 0, as the chain reports it] -> moments, for a wheel with lateral force fy [N] and
   // load fz [N] at wheel steer angle [rad] and arm angle [rad].
+  //
+  // On a non-const object both directions remember the geometry of the last angles (pose, wheel,
+  // lever; not the forces) and reuse it while the angles are bit for bit the same, the pose alone
+  // while only the arm angle is: the same numbers, computed once while CAN signals slower than the
+  // estimator are held (about half the samples of a simulated drive). A const object computes
+  // every call, so sharing one between threads stays safe.
   CornerMoments from_tie_rod_force(double tie_rod_force, double fy, double fz, double wheel_steer_angle,
                                    double arm_angle) const noexcept;
+  CornerMoments from_tie_rod_force(double tie_rod_force, double fy, double fz, double wheel_steer_angle,
+                                   double arm_angle) noexcept;
 
   // Simulation direction: the tie-rod force [N] that balances Fy [N], the tyre's Mz [N m] and Fz [N].
   // Returns 0 where the geometry is undefined (see CornerMoments::valid via from_tie_rod_force).
   double tie_rod_force(double fy, double mz, double fz, double wheel_steer_angle, double arm_angle) const noexcept;
+  double tie_rod_force(double fy, double mz, double fz, double wheel_steer_angle, double arm_angle) noexcept;
 
   const SteeringAxisGeometry& axis() const noexcept { return rod_.axis_geometry(); }
   const TieRodGeometry& tie_rod() const noexcept { return rod_; }
   const VerticalLoadMomentModel& vertical_load_moment() const noexcept { return vertical_; }
 
  private:
-  CornerMoments external_moments(double fy, double fz, double wheel_steer_angle, double arm_angle) const noexcept;
+  // Everything of the moment balance that depends on the two angles only.
+  struct AngleGeometry {
+    SteeringAxisPose pose;
+    WheelPose wheel;
+    double lever_arm = 0.0;
+    bool lever_valid = false;
+    bool lever_extrapolated = false;
+  };
+  // Adds the steered part (wheel, lever) to `g`, whose pose is axis().pose(arm_angle).
+  void add_steer(AngleGeometry& g, double wheel_steer_angle, double arm_angle) const noexcept;
+  const AngleGeometry& remembered(double wheel_steer_angle, double arm_angle) noexcept;
+  CornerMoments external_moments(const AngleGeometry& g, double fy, double fz) const noexcept;
+  CornerMoments with_tie_rod_force(CornerMoments m, double tie_rod_force) const noexcept;
+  double balancing_force(const CornerMoments& m, double mz) const noexcept;
+
+  // The last angles (their bits: -0.0 is not 0.0 here) and what they gave.
+  struct Memo {
+    std::uint64_t arm_bits = 0, steer_bits = 0;
+    bool pose_known = false, steer_known = false;
+    AngleGeometry geometry;
+  };
+  Memo memo_;
 
   TieRodGeometry rod_;
   std::optional<LeverArmTable> lever_table_;
