@@ -45,52 +45,49 @@ InputHealthStatus InputHealthMonitor::update(double t, const double* values) noe
   if (!started_ || t > t_last_) t_last_ = t;
   started_ = true;
 
-  // Per channel: jumps against the last finite value, and the time without any change.
+  // Per channel: jumps against the last finite value, and the time without any change. One pass:
+  // each channel's verdict needs only its own state and, for "stuck", how many channels are alive.
   const double activity_gain = activity_gain_(dt);
+  std::uint32_t unchanged_long = 0, alive = 0;
+  std::size_t alive_count = 0;
   for (std::size_t i = 0; i < count_; ++i) {
     Channel& c = channels_[i];
     const double x = values[i];
     c.since_jump += dt;
     if (!std::isfinite(x)) {
       if (c.seen) c.unchanged_time += dt;  // a NaN is not a change
-      continue;
-    }
-    if (!c.seen) {
+    } else if (!c.seen) {
       c.seen = true;
       c.last = x;
       c.last_t = t;
       c.unchanged_time = 0.0;
-      continue;
+    } else {
+      const double elapsed = t - c.last_t;
+      if (elapsed > 0.0) {
+        const double window = elapsed > config_.rate_window_s ? elapsed : config_.rate_window_s;
+        if (std::fabs(x - c.last) > c.max_rate * window) c.since_jump = 0.0;
+      }
+      const bool changed = x != c.last;
+      c.unchanged_time = changed ? 0.0 : c.unchanged_time + dt;
+      // Share of recent samples that changed (low-pass over stuck_time_s): a live, noisy signal is
+      // near 1, a signal that stepped once is not "moving".
+      c.activity += ((changed ? 1.0 : 0.0) - c.activity) * activity_gain;
+      if (elapsed >= 0.0) {
+        c.last = x;
+        c.last_t = t;
+      }
     }
-    const double elapsed = t - c.last_t;
-    if (elapsed > 0.0) {
-      const double window = elapsed > config_.rate_window_s ? elapsed : config_.rate_window_s;
-      if (std::fabs(x - c.last) > c.max_rate * window) c.since_jump = 0.0;
-    }
-    const bool changed = x != c.last;
-    c.unchanged_time = changed ? 0.0 : c.unchanged_time + dt;
-    // Share of recent samples that changed (low-pass over stuck_time_s): a live, noisy signal is
-    // near 1, a signal that stepped once is not "moving".
-    c.activity += ((changed ? 1.0 : 0.0) - c.activity) * activity_gain;
-    if (elapsed >= 0.0) {
-      c.last = x;
-      c.last_t = t;
-    }
-  }
-  const auto alive = [](const Channel& c) noexcept { return c.seen && c.activity >= 0.5; };
-  std::size_t alive_count = 0;
-  for (std::size_t i = 0; i < count_; ++i) alive_count += alive(channels_[i]) ? 1 : 0;
-  for (std::size_t i = 0; i < count_; ++i) {
-    const Channel& c = channels_[i];
     if (!c.seen) continue;
-    if (c.since_jump <= config_.jump_hold_s + kSlack) s.jump |= 1u << i;
-    if (c.unchanged_time + kSlack >= config_.stuck_time_s) {
-      // Stuck only relative to another channel that is alive (changing on most samples): a car
-      // at rest, or noise-free data that steps now and then, is not a fault.
-      const bool other_moving = alive_count > (alive(c) ? 1u : 0u);
-      if (other_moving) s.stuck |= 1u << i;
-    }
+    const std::uint32_t b = 1u << i;
+    if (c.since_jump <= config_.jump_hold_s + kSlack) s.jump |= b;
+    if (c.unchanged_time + kSlack >= config_.stuck_time_s) unchanged_long |= b;
+    if (c.activity >= 0.5) alive |= b, ++alive_count;
   }
+  // Stuck only relative to another channel that is alive (changing on most samples): a car at
+  // rest, or noise-free data that steps now and then, is not a fault. With two or more alive
+  // channels every channel has another; with one, every channel but that one.
+  const std::uint32_t has_other_alive = alive_count >= 2 ? ~0u : (alive_count == 1 ? ~alive : 0u);
+  s.stuck = unchanged_long & has_other_alive;
   return s;
 }
 
