@@ -1,4 +1,6 @@
-// Time of FrictionEstimator::step per sample, each step timed on its own: p50, p90, p99.9, mean.
+// Time of FrictionEstimator::step per sample, each step timed on its own: p50, p90, p99.9, mean;
+// and the same percentiles of a fixed busy loop as long as the median step, timed the same way
+// (noise_*: what the machine itself adds, preemption and interrupts, to any interval that long).
 //   estimator_step_bench CONFIG.toml INPUTS.f64   rows of the required inputs (estimator/schema.hpp
 //                                                 order, raw float64), e.g. a simulated drive
 //                                                 written by benchmarks/estimator_bench.py
@@ -132,10 +134,40 @@ int main(int argc, char** argv) {
   }
   const double total = std::chrono::duration<double, std::nano>(clock::now() - start).count();
   std::sort(per_step.begin(), per_step.end());
-  const auto at = [&](double q) { return per_step[std::min(per_step.size() - 1, static_cast<std::size_t>(q * per_step.size()))]; };
+  const auto at_of = [](const std::vector<double>& v, double q) {
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+  };
+  const auto at = [&](double q) { return at_of(per_step, q); };
+
+  // The noise floor: a dependent chain of multiply-adds (no memory, no branches to mispredict),
+  // its length calibrated to the median step, timed as often as the steps were.
+  volatile double seed = 1.0;
+  const auto spin = [&](long n) {
+    double x = seed;
+    for (long i = 0; i < n; ++i) x = x * 0.999999 + 1e-7;
+    return x;
+  };
+  long spin_n = 64;
+  for (;;) {
+    const auto t0 = clock::now();
+    seed = spin(spin_n);
+    const double ns = std::chrono::duration<double, std::nano>(clock::now() - t0).count();
+    if (ns >= at(0.5) || spin_n > (1L << 30)) break;
+    spin_n = static_cast<long>(static_cast<double>(spin_n) * std::max(1.1, std::min(4.0, at(0.5) / std::max(ns, 1.0))));
+  }
+  std::vector<double> noise(per_step.size());
+  for (double& e : noise) {
+    const auto t0 = clock::now();
+    seed = spin(spin_n);
+    const auto t1 = clock::now();
+    e = std::chrono::duration<double, std::nano>(t1 - t0).count();
+  }
+  std::sort(noise.begin(), noise.end());
   std::printf("step_p50_ns %.1f\nstep_p90_ns %.1f\nstep_p999_ns %.1f\nstep_max_ns %.1f\nstep_mean_ns %.1f\n"
-              "clock_overhead_ns %.1f\nsamples %zu\nchecksum %.9f\n",
+              "clock_overhead_ns %.1f\nsamples %zu\nchecksum %.9f\nnoise_p50_ns %.1f\nnoise_p90_ns %.1f\n"
+              "noise_p999_ns %.1f\n",
               at(0.5), at(0.9), at(0.999), per_step.back(), total / static_cast<double>(inputs.size()),
-              empty[empty.size() / 2], inputs.size(), checksum / static_cast<double>(inputs.size()));
+              empty[empty.size() / 2], inputs.size(), checksum / static_cast<double>(inputs.size()),
+              at_of(noise, 0.5), at_of(noise, 0.9), at_of(noise, 0.999));
   return 0;
 }
