@@ -68,18 +68,30 @@ std::uint64_t bits_of(double v) noexcept {
 
 const CornerKinematics::AngleGeometry& CornerKinematics::remembered(double steer, double arm_angle) noexcept {
   const std::uint64_t arm_bits = bits_of(arm_angle), steer_bits = bits_of(steer);
-  if (!memo_.pose_known || arm_bits != memo_.arm_bits) {
-    memo_.geometry.pose = axis().pose(arm_angle);
-    memo_.arm_bits = arm_bits;
-    memo_.pose_known = true;
-    memo_.steer_known = false;
+  for (const RememberedGeometry& r : geometries_) {
+    if (r.known && r.arm_bits == arm_bits && r.steer_bits == steer_bits) return r.geometry;
   }
-  if (!memo_.steer_known || steer_bits != memo_.steer_bits) {
-    add_steer(memo_.geometry, steer, arm_angle);
-    memo_.steer_bits = steer_bits;
-    memo_.steer_known = true;
+  RememberedGeometry& g = geometries_[next_geometry_];
+  next_geometry_ = (next_geometry_ + 1) % kRemembered;
+  g.known = false;
+  const SteeringAxisPose* pose = nullptr;
+  for (const RememberedPose& r : poses_) {
+    if (r.known && r.arm_bits == arm_bits) pose = &r.pose;
   }
-  return memo_.geometry;
+  if (!pose) {
+    RememberedPose& p = poses_[next_pose_];
+    next_pose_ = (next_pose_ + 1) % kRemembered;
+    p.pose = axis().pose(arm_angle);
+    p.arm_bits = arm_bits;
+    p.known = true;
+    pose = &p.pose;
+  }
+  g.geometry.pose = *pose;
+  add_steer(g.geometry, steer, arm_angle);
+  g.arm_bits = arm_bits;
+  g.steer_bits = steer_bits;
+  g.known = true;
+  return g.geometry;
 }
 
 CornerMoments CornerKinematics::external_moments(const AngleGeometry& g, double fy, double fz) const noexcept {

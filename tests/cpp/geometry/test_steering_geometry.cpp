@@ -301,7 +301,7 @@ TEST(CornerKinematics, LeverArmTableReplacesTheComputedLever) {
 }
 
 TEST(CornerKinematics, RememberedGeometryGivesTheSameBitsAsComputingAgain) {
-  // A non-const object reuses the last angles' geometry (held CAN signals); a const one computes
+  // A non-const object reuses the last few angles' geometry (held CAN signals); a const one computes
   // every call. Over held, changed, one-of-two-changed, -0.0 / 0.0 and NaN angles, both directions
   // must give the same bits.
   CornerKinematics remembering(default_left(), Side::left, std::nullopt,
@@ -309,7 +309,10 @@ TEST(CornerKinematics, RememberedGeometryGivesTheSameBitsAsComputingAgain) {
   const CornerKinematics& computing = remembering;
   const double nan = std::nan("");
   const double angles[][2] = {{0.1, 0.05}, {0.1, 0.05}, {0.1, 0.06}, {0.12, 0.06}, {0.12, 0.06}, {0.0, 0.0},
-                              {-0.0, 0.0}, {0.0, -0.0}, {nan, 0.02}, {nan, 0.02}, {0.3, nan}, {-0.2, -0.1}};
+                              {-0.0, 0.0}, {0.0, -0.0}, {nan, 0.02}, {nan, 0.02}, {0.3, nan}, {-0.2, -0.1},
+                              // back to remembered pairs and arm angles, and past the last four
+                              {0.1, 0.05}, {0.12, 0.06}, {0.3, 0.06}, {0.1, 0.06}, {0.05, 0.01}, {0.05, 0.02},
+                              {0.05, 0.03}, {0.05, 0.04}, {0.05, 0.01}, {0.1, 0.05}, {0.05, 0.05}, {0.1, 0.05}};
   int i = 0;
   for (const auto& a : angles) {
     const double fy = 1000.0 + 100.0 * i, fz = 4000.0 - 50.0 * i, force = -800.0 + 30.0 * i++;

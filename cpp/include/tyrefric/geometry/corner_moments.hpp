@@ -61,11 +61,12 @@ class CornerKinematics {
   // Measured tie-rod force [N, tension > 0, as the chain reports it] -> moments, for a wheel with lateral force fy [N] and
   // load fz [N] at wheel steer angle [rad] and arm angle [rad].
   //
-  // On a non-const object both directions remember the geometry of the last angles (pose, wheel,
-  // lever; not the forces) and reuse it while the angles are bit for bit the same, the pose alone
-  // while only the arm angle is: the same numbers, computed once while CAN signals slower than the
-  // estimator are held (about half the samples of a simulated drive). A const object computes
-  // every call, so sharing one between threads stays safe.
+  // On a non-const object both directions remember the geometry (pose, wheel, lever; not the
+  // forces) of the last few angle pairs, and the pose of the last few arm angles, and reuse them
+  // when the angles are bit for bit the same: the same numbers, computed once. Quantised CAN
+  // signals, held between frames or dithering between two codes, repeat a handful of values (on
+  // a simulated drive 95 % of arm angles and 74 % of angle pairs are among the last four). A
+  // const object computes every call, so sharing one between threads stays safe.
   CornerMoments from_tie_rod_force(double tie_rod_force, double fy, double fz, double wheel_steer_angle,
                                    double arm_angle) const noexcept;
   CornerMoments from_tie_rod_force(double tie_rod_force, double fy, double fz, double wheel_steer_angle,
@@ -96,13 +97,21 @@ class CornerKinematics {
   CornerMoments with_tie_rod_force(CornerMoments m, double tie_rod_force) const noexcept;
   double balancing_force(const CornerMoments& m, double mz) const noexcept;
 
-  // The last angles (their bits: -0.0 is not 0.0 here) and what they gave.
-  struct Memo {
+  // The last angles (their bits: -0.0 is not 0.0 here) and what they gave, replaced in turn.
+  static constexpr int kRemembered = 4;
+  struct RememberedPose {
+    std::uint64_t arm_bits = 0;
+    bool known = false;
+    SteeringAxisPose pose;
+  };
+  struct RememberedGeometry {
     std::uint64_t arm_bits = 0, steer_bits = 0;
-    bool pose_known = false, steer_known = false;
+    bool known = false;
     AngleGeometry geometry;
   };
-  Memo memo_;
+  RememberedPose poses_[kRemembered];
+  RememberedGeometry geometries_[kRemembered];
+  int next_pose_ = 0, next_geometry_ = 0;
 
   TieRodGeometry rod_;
   std::optional<LeverArmTable> lever_table_;
