@@ -28,7 +28,10 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
                                    std::isfinite(sigma_mz) ? sigma_mz : sigma_.aligning_moment, sigma_.wheel_load,
                                    sigma_.half_length};
   const tyre::InversionLimits limits{adhesion_min_, adhesion_max_, min_lateral_force_};
-  const tyre::InversionResult b = characteristic_.invert(fy, mz, fz, half_length, 0.0, sigma, limits);
+  // The same Jacobian with only the model errors (below), evaluated at this solution.
+  const double model_fy = model_error_.lateral_force_relative * std::fabs(fy);
+  const tyre::InversionSigma model{model_fy, model_mz, 0.0, 0.0};
+  const tyre::InversionResult b = characteristic_.invert(fy, mz, fz, half_length, 0.0, sigma, limits, &model);
   WheelInversionResult out;
   out.adhesion_fraction = b.adhesion_fraction;
   out.trail = b.trail;
@@ -70,14 +73,11 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
     out.upper_bounded = bounded && std::isfinite(up.mu_potential_fy);
     // The same Jacobian with only the model errors: the part of sigma that is the same on the next
     // sample (a wrong split or trail stays wrong), which the fusion keeps as a floor.
-    const double model_fy = model_error_.lateral_force_relative * std::fabs(fy);
     if (model_fy > 0.0 || model_mz > 0.0) {
-      const tyre::InversionSigma model{model_fy, model_mz, 0.0, 0.0};
-      const tyre::InversionResult m = characteristic_.invert(fy, mz, fz, half_length, 0.0, model, limits);
       // The upper end's share that is model error: its sigma scaled by the model part of sigma_Mz.
       const double upper_model = out.upper_bounded && sigma.mz > 0.0 ? upper_std * model_mz / sigma.mz : 0.0;
-      out.mu_potential_model_std = std::isfinite(m.mu_potential_std) ? std::fmax(m.mu_potential_std, upper_model)
-                                                                      : out.mu_potential_std;
+      const double m = b.mu_potential_second_std;
+      out.mu_potential_model_std = std::isfinite(m) ? std::fmax(m, upper_model) : out.mu_potential_std;
     }
   }
   return out;

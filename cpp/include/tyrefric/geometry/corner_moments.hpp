@@ -60,19 +60,58 @@ class CornerKinematics {
   // Throws std::invalid_argument if the lever at the reset state is unusable (relative_to_reset).
   // Measured tie-rod force [N, tension > 0, as the chain reports it] -> moments, for a wheel with lateral force fy [N] and
   // load fz [N] at wheel steer angle [rad] and arm angle [rad].
+  //
+  // On a non-const object both directions remember the geometry (pose, wheel, lever; not the
+  // forces) of the last few angle pairs, and the pose of the last few arm angles, and reuse them
+  // when the angles are bit for bit the same: the same numbers, computed once. Quantised CAN
+  // signals, held between frames or dithering between two codes, repeat a handful of values (on
+  // a simulated drive 95 % of arm angles and 74 % of angle pairs are among the last four). A
+  // const object computes every call, so sharing one between threads stays safe.
   CornerMoments from_tie_rod_force(double tie_rod_force, double fy, double fz, double wheel_steer_angle,
                                    double arm_angle) const noexcept;
+  CornerMoments from_tie_rod_force(double tie_rod_force, double fy, double fz, double wheel_steer_angle,
+                                   double arm_angle) noexcept;
 
   // Simulation direction: the tie-rod force [N] that balances Fy [N], the tyre's Mz [N m] and Fz [N].
   // Returns 0 where the geometry is undefined (see CornerMoments::valid via from_tie_rod_force).
   double tie_rod_force(double fy, double mz, double fz, double wheel_steer_angle, double arm_angle) const noexcept;
+  double tie_rod_force(double fy, double mz, double fz, double wheel_steer_angle, double arm_angle) noexcept;
 
   const SteeringAxisGeometry& axis() const noexcept { return rod_.axis_geometry(); }
   const TieRodGeometry& tie_rod() const noexcept { return rod_; }
   const VerticalLoadMomentModel& vertical_load_moment() const noexcept { return vertical_; }
 
  private:
-  CornerMoments external_moments(double fy, double fz, double wheel_steer_angle, double arm_angle) const noexcept;
+  // Everything of the moment balance that depends on the two angles only.
+  struct AngleGeometry {
+    SteeringAxisPose pose;
+    WheelPose wheel;
+    double lever_arm = 0.0;
+    bool lever_valid = false;
+    bool lever_extrapolated = false;
+  };
+  // Adds the steered part (wheel, lever) to `g`, whose pose is axis().pose(arm_angle).
+  void add_steer(AngleGeometry& g, double wheel_steer_angle, double arm_angle) const noexcept;
+  const AngleGeometry& remembered(double wheel_steer_angle, double arm_angle) noexcept;
+  CornerMoments external_moments(const AngleGeometry& g, double fy, double fz) const noexcept;
+  CornerMoments with_tie_rod_force(CornerMoments m, double tie_rod_force) const noexcept;
+  double balancing_force(const CornerMoments& m, double mz) const noexcept;
+
+  // The last angles (their bits: -0.0 is not 0.0 here) and what they gave, replaced in turn.
+  static constexpr int kRemembered = 4;
+  struct RememberedPose {
+    std::uint64_t arm_bits = 0;
+    bool known = false;
+    SteeringAxisPose pose;
+  };
+  struct RememberedGeometry {
+    std::uint64_t arm_bits = 0, steer_bits = 0;
+    bool known = false;
+    AngleGeometry geometry;
+  };
+  RememberedPose poses_[kRemembered];
+  RememberedGeometry geometries_[kRemembered];
+  int next_pose_ = 0, next_geometry_ = 0;
 
   TieRodGeometry rod_;
   std::optional<LeverArmTable> lever_table_;
