@@ -8,9 +8,11 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstring>
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -108,20 +110,117 @@ py::dict state_to_dict(const FrictionState& st) {
 }
 
 using FlagVector = Eigen::Matrix<std::uint32_t, Eigen::Dynamic, 1>;
+using InputArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-// One column of run()'s input as float64, or a TypeError naming it.
-VectorXd input_column(const py::dict& columns, const char* key) {
-  try {
-    return py::cast<VectorXd>(columns[key]);
-  } catch (const py::cast_error&) {
+// One column of run()'s input as contiguous float64 (no copy when it already is), or a TypeError
+// naming it.
+InputArray input_column(const py::dict& columns, const char* key) {
+  InputArray column = InputArray::ensure(columns[key]);
+  if (!column || column.ndim() != 1) {
     throw py::type_error(std::string("input column '") + key + "': expected a 1-D array of numbers");
   }
+  return column;
 }
 
-py::dict run_columns(FrictionEstimator& est, std::mutex& busy, const py::dict& columns) {
+// Where each output column's value lives in FrictionState, in kOutputColumns order. Generated from
+// the schema rows the column table is generated from, and checked against that table's getters
+// once, so run() copies fields straight from the state instead of calling 73 getters per row.
+struct OutputSlot {
+  std::ptrdiff_t offset;  // bytes from the start of FrictionState
+  ColumnKind kind;
+};
+using OutputSlots = std::array<OutputSlot, kOutputColumnCount>;
+
+// t, two columns per wheel row, one per vehicle row, three flag words: the layout of columns.hpp.
+constexpr std::size_t kSchemaColumnCount = 1 + 3
+#define TYREFRIC_X(name, unit, can_signal, doc) +2
+    TYREFRIC_WHEEL_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
+#define TYREFRIC_X(name, unit, doc) +1
+        TYREFRIC_VEHICLE_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
+    ;
+static_assert(kSchemaColumnCount == kOutputColumnCount, "estimator/columns.hpp has a column the schema lacks");
+
+OutputSlots make_output_slots() {
+  static const FrictionState probe{};
+  const char* base = reinterpret_cast<const char*>(&probe);
+  const auto at = [base](const void* field, ColumnKind kind) {
+    return OutputSlot{static_cast<const char*>(field) - base, kind};
+  };
+  OutputSlots slots{};
+  std::size_t i = 0;
+  slots[i++] = at(&probe.t, ColumnKind::real);
+#define TYREFRIC_X(name, unit, can_signal, doc)           \
+  slots[i++] = at(&probe.fl.name, ColumnKind::real); \
+  slots[i++] = at(&probe.fr.name, ColumnKind::real);
+  TYREFRIC_WHEEL_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
+#define TYREFRIC_X(name, unit, doc) slots[i++] = at(&probe.vehicle.name, ColumnKind::real);
+  TYREFRIC_VEHICLE_OUTPUTS(TYREFRIC_X)
+#undef TYREFRIC_X
+  slots[i++] = at(&probe.fl.flags, ColumnKind::flags);
+  slots[i++] = at(&probe.fr.flags, ColumnKind::flags);
+  slots[i++] = at(&probe.vehicle.flags, ColumnKind::flags);
+  // A distinct value in every slot must come back out of the column's own getter.
+  FrictionState marked{};
+  char* out = reinterpret_cast<char*>(&marked);
+  for (std::size_t c = 0; c < kOutputColumnCount; ++c) {
+    const double v = static_cast<double>(c) + 0.25;
+    const auto w = static_cast<std::uint32_t>(c + 1);
+    if (slots[c].kind == ColumnKind::real) std::memcpy(out + slots[c].offset, &v, sizeof v);
+    if (slots[c].kind == ColumnKind::flags) std::memcpy(out + slots[c].offset, &w, sizeof w);
+  }
+  for (std::size_t c = 0; c < kOutputColumnCount; ++c) {
+    const OutputColumn& col = kOutputColumns[c];
+    const bool same = col.kind == slots[c].kind &&
+                      (col.kind == ColumnKind::real ? col.value(marked) == static_cast<double>(c) + 0.25
+                                                    : col.flags(marked) == static_cast<std::uint32_t>(c + 1));
+    if (!same) throw std::logic_error(std::string("run(): the output slot of column '") + col.name +
+                                      "' does not match estimator/columns.hpp");
+  }
+  return slots;
+}
+
+const OutputSlots& output_slots() {
+  static const OutputSlots slots = make_output_slots();
+  return slots;
+}
+
+// The output columns a caller asked for, as indices into kOutputColumns in table order (all when
+// `names` is None); an unknown or repeated name is a ValueError naming it.
+std::vector<std::size_t> selected_outputs(const py::object& names) {
+  std::vector<std::size_t> picked;
+  if (names.is_none()) {
+    for (std::size_t c = 0; c < kOutputColumnCount; ++c) picked.push_back(c);
+    return picked;
+  }
+  std::vector<bool> wanted(kOutputColumnCount, false);
+  for (const auto& item : names) {
+    const std::string name = py::str(item).cast<std::string>();
+    std::size_t c = 0;
+    while (c < kOutputColumnCount && name != kOutputColumns[c].name) ++c;
+    if (c == kOutputColumnCount) {
+      std::string all;
+      for (const auto& col : kOutputColumns) all += std::string(all.empty() ? "" : ", ") + col.name;
+      throw std::invalid_argument("unknown output column '" + name + "'; expected some of " + all);
+    }
+    if (wanted[c]) throw std::invalid_argument("output column '" + name + "' requested twice");
+    wanted[c] = true;
+  }
+  for (std::size_t c = 0; c < kOutputColumnCount; ++c) {
+    if (wanted[c]) picked.push_back(c);
+  }
+  return picked;
+}
+
+// run(): every selected real column in one (columns, rows) float64 block and every selected flag
+// column in one (columns, rows) uint32 block, each column a contiguous row of its block, written
+// in place while stepping (no per-column arrays, no copy afterwards).
+py::tuple run_columns(FrictionEstimator& est, std::mutex& busy, const py::dict& columns, const py::object& outputs) {
+  const std::vector<std::size_t> picked = selected_outputs(outputs);
   Index n = -1;
-  // Columns are copied once into Eigen vectors (float64); the loop then reads raw pointers.
-  std::vector<VectorXd> owned;
+  std::vector<InputArray> owned;
   owned.reserve(kSignalCount);
   std::array<const double*, kSignalCount> data{};
   for (std::size_t i = 0; i < kSignalCount; ++i) {
@@ -131,9 +230,10 @@ py::dict run_columns(FrictionEstimator& est, std::mutex& busy, const py::dict& c
       continue;
     }
     owned.push_back(input_column(columns, in.name));
-    if (n < 0) n = owned.back().size();
-    if (owned.back().size() != n) {
-      throw std::invalid_argument(std::string("column '") + in.name + "' has " + std::to_string(owned.back().size()) +
+    const auto rows = static_cast<Index>(owned.back().shape(0));
+    if (n < 0) n = rows;
+    if (rows != n) {
+      throw std::invalid_argument(std::string("column '") + in.name + "' has " + std::to_string(rows) +
                                   " rows, expected " + std::to_string(n));
     }
     data[i] = owned.back().data();
@@ -148,21 +248,20 @@ py::dict run_columns(FrictionEstimator& est, std::mutex& busy, const py::dict& c
     }
     if (stale.size() != n) throw std::invalid_argument("column 'stale_signals' has the wrong number of rows");
   }
-  // One NumPy array per output column, written in place: sequential streams, no copies.
-  std::array<py::array, kOutputColumnCount> arrays;
-  std::array<double*, kOutputColumnCount> reals{};
-  std::array<std::uint32_t*, kOutputColumnCount> words{};
-  for (std::size_t c = 0; c < kOutputColumnCount; ++c) {
-    if (kOutputColumns[c].kind == ColumnKind::flags) {
-      py::array_t<std::uint32_t> a(n);
-      words[c] = a.mutable_data();
-      arrays[c] = a;
-    } else {
-      py::array_t<double> a(n);
-      reals[c] = a.mutable_data();
-      arrays[c] = a;
-    }
+  const OutputSlots& slots = output_slots();
+  py::list real_names, flag_names;
+  std::vector<std::ptrdiff_t> real_offsets, flag_offsets;
+  for (std::size_t c : picked) {
+    const bool flags = slots[c].kind == ColumnKind::flags;
+    (flags ? flag_names : real_names).append(kOutputColumns[c].name);
+    (flags ? flag_offsets : real_offsets).push_back(slots[c].offset);
   }
+  const auto n_real = static_cast<py::ssize_t>(real_offsets.size());
+  const auto n_flag = static_cast<py::ssize_t>(flag_offsets.size());
+  py::array_t<double> reals({n_real, static_cast<py::ssize_t>(n)});
+  py::array_t<std::uint32_t> words({n_flag, static_cast<py::ssize_t>(n)});
+  double* real_out = reals.mutable_data();
+  std::uint32_t* word_out = words.mutable_data();
   {
     py::gil_scoped_release release;
     // One run at a time per estimator: its state is sequential (a second thread waits).
@@ -174,18 +273,14 @@ py::dict run_columns(FrictionEstimator& est, std::mutex& busy, const py::dict& c
       }
       s.stale_signals = has_stale ? stale[k] : 0u;
       const FrictionState st = est.step(s);
-      for (std::size_t c = 0; c < kOutputColumnCount; ++c) {
-        if (reals[c]) {
-          reals[c][k] = kOutputColumns[c].value(st);
-        } else {
-          words[c][k] = kOutputColumns[c].flags(st);
-        }
+      const char* field = reinterpret_cast<const char*>(&st);
+      for (py::ssize_t j = 0; j < n_real; ++j) std::memcpy(real_out + j * n + k, field + real_offsets[j], sizeof(double));
+      for (py::ssize_t j = 0; j < n_flag; ++j) {
+        std::memcpy(word_out + j * n + k, field + flag_offsets[j], sizeof(std::uint32_t));
       }
     }
   }
-  py::dict out;
-  for (std::size_t c = 0; c < kOutputColumnCount; ++c) out[kOutputColumns[c].name] = arrays[c];
-  return out;
+  return py::make_tuple(real_names, reals, flag_names, words);
 }
 
 py::list vec(const Eigen::Vector3d& v) { return py::cast(std::vector<double>{v.x(), v.y(), v.z()}); }
@@ -371,6 +466,7 @@ void bind_estimator(py::module_& m) {
   m.def("load_config_string", &load_config_string, py::arg("text"), py::arg("source_name") = "<string>",
         "Validate a configuration given as TOML text (the estimator's sections).");
   m.def("installed_default_config_path", &installed_default_config_path);
+  output_slots();  // checks the slot table against the column getters at import
 
   // One estimator and the lock that keeps its state sequential: run() and step() from two
   // threads take turns (the GIL is released while the C++ loop runs).
@@ -394,9 +490,14 @@ void bind_estimator(py::module_& m) {
              return state_to_dict(st);
            },
            py::arg("sample"))
-      .def("run", [](BoundEstimator& e, const py::dict& columns) { return run_columns(e.core, e.busy, columns); },
-           py::arg("columns"),
-           "Step through equal-length columns (dict of 1-D arrays); returns a dict of output arrays. "
+      .def("run",
+           [](BoundEstimator& e, const py::dict& columns, const py::object& outputs) {
+             return run_columns(e.core, e.busy, columns, outputs);
+           },
+           py::arg("columns"), py::arg("outputs") = py::none(),
+           "Step through equal-length columns (dict of 1-D arrays). Returns (real column names, float64 "
+           "block, flag column names, uint32 block); each block is (columns, rows), one contiguous row per "
+           "output column, in OUTPUT_COLUMNS order. outputs: names of the columns to fill (default all). "
            "Calls from several threads on one estimator run one after the other.")
       .def("reset",
            [](BoundEstimator& e) {

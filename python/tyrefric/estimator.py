@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import enum
 import os
-from typing import Dict, List, Union
+from typing import Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
@@ -103,25 +103,36 @@ class Estimator:
             sample["stale_signals"] = mask
         return self._core.step(sample)
 
-    def run(self, samples):
-        """Step through a DataFrame of samples (continuing from the current state)."""
+    def run(self, samples, columns: Optional[Sequence[str]] = None):
+        """Step through a DataFrame of samples (continuing from the current state).
+
+        ``columns``: the output columns to fill (names from ``OUTPUT_COLUMNS``; default all). They
+        come back in ``OUTPUT_COLUMNS`` order, as ``pandas.read_csv``'s ``usecols`` does; the
+        estimator steps the same whatever is asked, so the values are the same as with all columns.
+        """
         import pandas as pd
 
+        if isinstance(columns, (str, bytes)):
+            raise TypeError(f"columns: expected a sequence of output column names, got the string {columns!r}")
         duplicated = sorted({str(c) for c in samples.columns[samples.columns.duplicated()]})
         if duplicated:
             raise ValueError(f"duplicate input column(s): {', '.join(repr(c) for c in duplicated)}")
         missing = [c for c in INPUT_COLUMNS if c not in samples.columns]
         if missing:
             raise KeyError(f"missing input column(s): {', '.join(repr(m) for m in missing)}")
-        columns = {}
+        inputs = {}
         for c in INPUT_COLUMNS + OPTIONAL_INPUT_COLUMNS:
             if c not in samples.columns:
                 continue
             dtype = np.uint32 if c == "stale_signals" else np.float64
             try:
-                columns[c] = np.ascontiguousarray(samples[c].to_numpy(dtype=dtype))
+                inputs[c] = np.ascontiguousarray(samples[c].to_numpy(dtype=dtype))
             except (TypeError, ValueError) as e:
                 raise TypeError(f"input column {c!r}: expected numbers ({e})") from None
-        out = self._core.run(columns)
-        # The arrays are new and owned by the result: no copy into consolidated blocks.
-        return pd.DataFrame({name: out[name] for name in OUTPUT_COLUMNS}, index=samples.index, copy=False)
+        real_names, reals, flag_names, flags = self._core.run(inputs, None if columns is None else list(columns))
+        # Two blocks, one contiguous row per column: the frame's columns are views of them (no copy).
+        frame = pd.DataFrame(reals.T, columns=real_names, index=samples.index, copy=False)
+        if flag_names:
+            frame = pd.concat([frame, pd.DataFrame(flags.T, columns=flag_names, index=samples.index, copy=False)],
+                              axis=1)
+        return frame

@@ -192,3 +192,66 @@ def test_never_nan_around_real_samples(config, vx, radius, noise, stale, gap):
     out = est.run(frame)
     assert np.isfinite(out.drop(columns=["flags_fl", "flags_fr", "vehicle_flags"]).to_numpy()).all()
     assert np.isfinite(list(est.step(frame.iloc[-1].to_dict()).values())).all()
+
+
+def _bits(values: np.ndarray) -> np.ndarray:
+    """The exact bit patterns (so -0.0 and 0.0, or two NaNs, are told apart)."""
+    values = np.ascontiguousarray(values)
+    return values.view(np.uint64 if values.dtype == np.float64 else np.uint32)
+
+
+@pytest.fixture(scope="module")
+def simulated_drive():
+    from tyrefric import sim
+
+    return sim.simulate("mu_split", duration_s=2.0, frames=False).sensors
+
+
+def test_run_is_bit_identical_to_the_step_loop_on_a_simulated_drive(config, simulated_drive):
+    # run() writes the state's fields into its blocks; step() goes through the column getters
+    # into a dict: two independent paths from the same FrictionState.
+    by_run = tyrefric.Estimator(config).run(simulated_drive)
+    stepper = tyrefric.Estimator(config)
+    inputs = [c for c in simulated_drive.columns if c in INPUT_COLUMNS or c in tyrefric.estimator.OPTIONAL_INPUT_COLUMNS]
+    rows = [stepper.step(r) for r in simulated_drive[inputs].to_dict("records")]
+    by_step = pd.DataFrame(rows)
+    assert list(by_run.columns) == list(OUTPUT_COLUMNS)
+    assert (by_run["flags_fl"].to_numpy() & int(Flag.measurement_accepted)).any()  # the drive is estimated
+    for column in OUTPUT_COLUMNS:
+        step_values = by_step[column].to_numpy(by_run[column].dtype)
+        np.testing.assert_array_equal(_bits(by_run[column].to_numpy()), _bits(step_values), err_msg=column)
+
+
+def test_run_fills_a_chosen_subset_with_the_same_values(config, simulated_drive):
+    full = tyrefric.Estimator(config).run(simulated_drive)
+    chosen = ["flags_fr", "mu_potential_fl", "t", "vehicle_flags", "mz_tyre_fr"]
+    part = tyrefric.Estimator(config).run(simulated_drive, columns=chosen)
+    assert list(part.columns) == [c for c in OUTPUT_COLUMNS if c in chosen]  # the table's order
+    assert part.index.equals(simulated_drive.index)
+    for column in chosen:
+        assert part[column].dtype == full[column].dtype
+        np.testing.assert_array_equal(_bits(part[column].to_numpy()), _bits(full[column].to_numpy()), err_msg=column)
+    # No columns still steps the estimator: the next call continues from the same state.
+    half = len(simulated_drive) // 2
+    est = tyrefric.Estimator(config)
+    assert est.run(simulated_drive.iloc[:half], columns=[]).shape == (half, 0)
+    rest = est.run(simulated_drive.iloc[half:], columns=("mu_potential_fl",))
+    np.testing.assert_array_equal(rest["mu_potential_fl"].to_numpy(), full["mu_potential_fl"].to_numpy()[half:])
+
+
+def test_run_output_columns_are_contiguous(config, simulated_drive):
+    # Each column is one contiguous row of the run's block (not a strided view of a row-major one).
+    out = tyrefric.Estimator(config).run(simulated_drive)
+    for column in OUTPUT_COLUMNS:
+        assert out[column].to_numpy().flags["C_CONTIGUOUS"], column
+
+
+def test_run_names_an_unknown_or_repeated_output_column(config):
+    frame, _, _ = cornering(config, 12.0, 40.0, 0.7, 0.7, n=5)
+    est = tyrefric.Estimator(config)
+    with pytest.raises(ValueError, match=r"^unknown output column 'mu_potental_fl'; expected some of t, mu_potential_fl, "):
+        est.run(frame, columns=["t", "mu_potental_fl"])
+    with pytest.raises(ValueError, match=r"^output column 't' requested twice$"):
+        est.run(frame, columns=["t", "fy_fl", "t"])
+    with pytest.raises(TypeError, match=r"^columns: expected a sequence of output column names, got the string 't'$"):
+        est.run(frame, columns="t")

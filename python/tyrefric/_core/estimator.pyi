@@ -41,9 +41,9 @@ class FrictionEstimator:
         """
     def reset(self) -> None:
         ...
-    def run(self, columns: dict) -> dict:
+    def run(self, columns: dict, outputs: typing.Any = None) -> tuple:
         """
-        Step through equal-length columns (dict of 1-D arrays); returns a dict of output arrays. Calls from several threads on one estimator run one after the other.
+        Step through equal-length columns (dict of 1-D arrays). Returns (real column names, float64 block, flag column names, uint32 block); each block is (columns, rows), one contiguous row per output column, in OUTPUT_COLUMNS order. outputs: names of the columns to fill (default all). Calls from several threads on one estimator run one after the other.
         """
     def step(self, sample: dict) -> dict:
         ...
