@@ -11,6 +11,7 @@ milliseconds, and ``tyrefric.Estimator`` costs what its module needs when it is 
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from typing import TYPE_CHECKING
 
 # Public name -> the module that defines it (a submodule when the name is the module itself).
@@ -31,7 +32,11 @@ __all__ = list(_PUBLIC)
 def __getattr__(name: str):
     module = _PUBLIC.get(name)
     if module is None:
-        raise AttributeError(f"module 'tyrefric' has no attribute {name!r}")
+        # Any other submodule too (``tyrefric._core``, ``tyrefric.sim``), as when the eager imports
+        # had loaded it.
+        if name.startswith("__") or importlib.util.find_spec(f"tyrefric.{name}") is None:
+            raise AttributeError(f"module 'tyrefric' has no attribute {name!r}")
+        module = f"tyrefric.{name}"
     value = importlib.import_module(module)
     if module != f"tyrefric.{name}":
         value = getattr(value, name)

@@ -56,3 +56,9 @@ def test_type_checking_block_names_the_same_table():
             assert alias.asname == alias.name  # an explicit re-export
             seen[alias.name] = node.module if node.module != "tyrefric" else f"tyrefric.{alias.name}"
     assert seen == tyrefric._PUBLIC
+
+
+def test_other_submodules_resolve_on_first_use_too():
+    code = "import tyrefric; print(tyrefric._core.__name__, tyrefric.sim.__name__)"
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
+    assert run.stdout.split() == ["tyrefric._core", "tyrefric.sim"]
