@@ -181,3 +181,36 @@ def write_text_atomic(target: PathLike, text: str, what: str = "",
         if check is not None:
             check(tmp)
     return pathlib.Path(target)
+
+
+def write_csv(frame, path: PathLike, float_format: str) -> None:
+    """``frame.to_csv(path, index=False, float_format=float_format)``, byte for byte, several times
+    faster for an all-numeric frame (pandas formats each value through Python twice over: the
+    demo's CSVs took as long as half its figures); any other frame goes to pandas."""
+    text = _numeric_csv(frame, float_format)
+    if text is None:
+        frame.to_csv(path, index=False, float_format=float_format)
+        return
+    with open(path, "w", newline="") as f:
+        f.write(text)
+
+
+def _numeric_csv(frame, float_format: str) -> Optional[str]:
+    names = [str(name) for name in frame.columns]
+    if any(ch in name for name in names for ch in ',"\r\n') or len(set(names)) != len(names) or not names:
+        return None  # quoting, duplicate or no columns: pandas' rules
+    columns = []
+    for name in frame.columns:
+        values = frame[name].to_numpy()
+        kind = values.dtype.kind
+        if kind == "f":
+            columns.append(["" if x != x else float_format % x for x in values.tolist()])  # NaN -> ""
+        elif kind in "iu":
+            columns.append([str(x) for x in values.tolist()])
+        elif kind == "b":
+            columns.append(["True" if x else "False" for x in values.tolist()])
+        else:
+            return None
+    lines = [",".join(names)]
+    lines.extend(",".join(row) for row in zip(*columns))
+    return os.linesep.join(lines) + os.linesep

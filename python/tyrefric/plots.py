@@ -39,10 +39,32 @@ def _col(df: Optional[pd.DataFrame], name: str, wheel: Optional[str] = None) -> 
     return None
 
 
+# PNG compression: level 1 of zlib writes the figures several times faster than Pillow's default
+# (6) for files about a third larger; the pixels are the same.
+PNG_OPTIONS = {"pil_kwargs": {"compress_level": 1}}
+
+
 def _save(fig, path: pathlib.Path) -> pathlib.Path:
-    fig.savefig(path, dpi=FIG_DPI)
+    fig.savefig(path, dpi=FIG_DPI, **PNG_OPTIONS)
     _pyplot().close(fig)
     return path
+
+
+def _grid(plt, rows: int, cols: int, **kwargs):
+    """``plt.subplots`` on the thesis' page with fixed margins [in]: constrained layout measured
+    every text of a figure several times over, a quarter of the demo's time. The margins leave
+    room for the suptitle, a panel's title above it, and its tick labels and axis labels."""
+    fig, axes = plt.subplots(rows, cols, figsize=FIG_SIZE_IN, **kwargs)
+    width, height = FIG_SIZE_IN
+    top, bottom, left, right = 0.6, 0.5, 0.8, 0.2  # suptitle + title; x ticks + label; y ticks + label
+    # Between rows: x tick labels (not with a shared x axis) and label, then the next title. Between
+    # columns: y tick labels and label.
+    row_gap, col_gap = (0.58 if kwargs.get("sharex") else 0.76), 0.9
+    axes_height = (height - top - bottom - (rows - 1) * row_gap) / rows
+    axes_width = (width - left - right - (cols - 1) * col_gap) / cols
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height, top=1 - top / height,
+                        hspace=row_gap / axes_height, wspace=col_gap / axes_width)
+    return fig, axes
 
 
 def _panel(ax, title: str, unit: str):
@@ -107,7 +129,7 @@ def drive_figures(drive: str, sensors: pd.DataFrame, results: pd.DataFrame, trut
     source = f" ({source})" if source else ""
 
     # 1. Vehicle data (thesis Fig. 76).
-    fig, axes = plt.subplots(3, 2, figsize=FIG_SIZE_IN, constrained_layout=True)
+    fig, axes = _grid(plt, 3, 2)
     t = _col(sensors, "t")
     axes[0, 0].plot(t, _col(sensors, "ay"), color="k", lw=0.8); _panel(axes[0, 0], "lateral acceleration ay", "m/s²")
     axes[0, 1].plot(t, np.degrees(_col(sensors, "yaw_rate")), color="k", lw=0.8); _panel(axes[0, 1], "yaw rate", "deg/s")
@@ -137,7 +159,7 @@ def drive_figures(drive: str, sensors: pd.DataFrame, results: pd.DataFrame, trut
     tick(0.25)
 
     # 2. Torques and forces (thesis Fig. 77).
-    fig, axes = plt.subplots(3, 2, figsize=FIG_SIZE_IN, constrained_layout=True)
+    fig, axes = _grid(plt, 3, 2)
     _lr(axes[0, 0], results, "mz_total", truth=truth, truth_name="total_moment", label="Mz,tot"); _panel(axes[0, 0], "total moment about the steering axis", "N m")
     _lr(axes[0, 1], results, "mz_tyre", truth=truth, truth_name="mz", label="Mz"); _panel(axes[0, 1], "tyre aligning moment", "N m")
     _lr(axes[1, 0], results, "mz_pneumatic", label="Mz,p"); _panel(axes[1, 0], "moment of the pneumatic trail", "N m")
@@ -149,7 +171,7 @@ def drive_figures(drive: str, sensors: pd.DataFrame, results: pd.DataFrame, trut
     tick(0.5)
 
     # 3. Brush-model quantities (thesis Fig. 78).
-    fig, axes = plt.subplots(2, 2, figsize=FIG_SIZE_IN, constrained_layout=True)
+    fig, axes = _grid(plt, 2, 2)
     _lr(axes[0, 0], results, "half_contact_length", label="a"); _panel(axes[0, 0], "half contact length a", "m")
     _lr(axes[0, 1], results, "trail", truth=truth, label="t"); _panel(axes[0, 1], "pneumatic trail t (truth: apparent -Mz/Fy)", "m")
     _lr(axes[1, 0], results, "adhesion_fraction", truth=truth, label="λ"); _panel(axes[1, 0], "adhesion fraction λ (truth: (1-u)^(1/3))", "-")
@@ -162,7 +184,7 @@ def drive_figures(drive: str, sensors: pd.DataFrame, results: pd.DataFrame, trut
     # estimator's estimate_invalid; per-sample routes drawn only where they were observable.
     from tyrefric.evaluation import valid_mask
 
-    fig, axes = plt.subplots(4, 2, figsize=FIG_SIZE_IN, constrained_layout=True, sharex=True)
+    fig, axes = _grid(plt, 4, 2, sharex=True)
     rows = (("mu_potential_mz", "μ potential 01 (Mz route)"), ("mu_potential_fy", "μ potential 02 (Fy route)"),
             ("mu_used", "μ used"), ("mu_available", "μ available"))
     for c, (w, colour) in enumerate((("fl", LEFT), ("fr", RIGHT))):

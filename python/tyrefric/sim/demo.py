@@ -26,7 +26,7 @@ from typing import Dict, List, Sequence
 import numpy as np
 import pandas as pd
 
-from tyrefric import evaluation
+from tyrefric import _files, evaluation
 from tyrefric.progress import ProgressBar
 from tyrefric.sim.config import SimConfig, load_sim_config
 from tyrefric.sim.run import simulate
@@ -162,7 +162,7 @@ def run_demo(out_dir: pathlib.Path, drives: Sequence[str] = DRIVES, *, duration_
             results_main = None
             for j, (label, cfg) in enumerate(configs.items()):
                 results = chain(sim, paths["can"], cfg)
-                results.to_csv(out_dir / drive / f"results_{label}.csv", index=False, float_format="%.9g")
+                _files.write_csv(results, out_dir / drive / f"results_{label}.csv", "%.9g")
                 errors[label] = evaluation.evaluate(results, sim.truth)
                 if results_main is None or label == "brush_effective_trail":
                     results_main = results

@@ -10,6 +10,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import pandas as pd
 
+from tyrefric import _files
 from tyrefric.config import load_config
 from tyrefric.sim import buses as busmod
 from tyrefric.sim import sensors as sn
@@ -52,8 +53,8 @@ class SimResult:
         out = pathlib.Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         paths = {"sensors": out / "sensors.csv", "truth": out / "truth.csv", "can": out / "can.log"}
-        self.sensors.to_csv(paths["sensors"], index=False, float_format="%.9g")
-        self.truth.to_csv(paths["truth"], index=False, float_format="%.9g")
+        _files.write_csv(self.sensors, paths["sensors"], "%.9g")
+        _files.write_csv(self.truth, paths["truth"], "%.9g")
         self.write_candump(paths["can"])
         return paths
 
