@@ -6,7 +6,9 @@ record). Printed:
 
 - C++ ``FrictionEstimator::step()`` per sample over the same rows, p50 / p90 / p99.9
   (``benchmarks/estimator_step_bench``, each step timed on its own);
-- ``Estimator.run`` per sample (C++ loop called from Python, DataFrame in and out);
+- ``Estimator.run`` per sample (C++ loop called from Python, DataFrame in and out): with every
+  output column, with a few (``columns=``) and with none (the loop and the steps alone), and its
+  overhead over the C++ step mean (what the binding adds: inputs, output blocks, DataFrame);
 - a NumPy implementation of the same equations (docs/method.md 2-6, the bundled car's
   configuration: slip-angle split, vertical-load moment, brush inversion with model error,
   fusion with its bounds and validity), vectorised wherever the equations allow; the
@@ -20,7 +22,9 @@ It checks that the NumPy implementation and the C++ give the same numbers on eve
 (docs/monitors.md): the C++ runs them (they cost it time) and the check fails if one of them
 changes a result, so the drive must be one where they stay quiet.
 
-    python benchmarks/estimator_bench.py [--samples 1000000] [--scenario steady_high_mu]
+    python benchmarks/estimator_bench.py [--samples 1000000] [--scenario steady_high_mu] [--json]
+
+``--json`` also prints every figure as one JSON object on the last line (benchmarks/run_all.py).
 
 Needs the C++ build (build/cpp, or it configures build/bench itself). Runs in about a minute.
 """
@@ -28,6 +32,7 @@ Needs the C++ build (build/cpp, or it configures build/bench itself). Runs in ab
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import pathlib
@@ -64,6 +69,8 @@ def cpp_bench_binary() -> pathlib.Path:
 # Both watch the inputs' continuity, which the seams of the repeated drive break (a jump of every
 # signal, dvy/dt against ay): off for the comparison, on in the bundled-config step timing.
 SEAM_MONITORS = ("input_health", "kinematics")
+# What a caller who only wants the estimate asks for (Estimator.run(columns=...)).
+FEW_COLUMNS = ("t", "mu_potential_fl", "mu_potential_fr", "flags_fl", "flags_fr")
 
 
 def benchmark_document() -> dict:
@@ -353,6 +360,7 @@ def main() -> int:
                         help="rows for the NumPy implementation and the agreement check (its loop is slow)")
     parser.add_argument("--step-rows", type=int, default=20_000, help="rows for the per-row Estimator.step loop")
     parser.add_argument("--scenario", default="steady_high_mu")
+    parser.add_argument("--json", action="store_true", help="also print the figures as one JSON line")
     args = parser.parse_args()
     doc = benchmark_document()
     config = config_from_mapping(doc, "bundled config without " + ", ".join(SEAM_MONITORS))
@@ -365,10 +373,15 @@ def main() -> int:
         path.write_text(to_toml(doc))
         cpp = cpp_step_times(path, df)
 
-    est = tyrefric.Estimator(config)
-    t0 = time.perf_counter()
-    out = est.run(df)
-    run_ns = (time.perf_counter() - t0) / n * 1e9
+    def timed_run(columns=None):
+        est = tyrefric.Estimator(config)
+        t0 = time.perf_counter()
+        result = est.run(df, columns=columns)
+        return result, (time.perf_counter() - t0) / n * 1e9
+
+    out, run_ns = timed_run()
+    _, run_few_ns = timed_run(FEW_COLUMNS)
+    _, run_none_ns = timed_run([])
 
     rows = df.iloc[: args.step_rows]
     records = rows[list(INPUT_COLUMNS)].to_dict("records")
@@ -401,17 +414,27 @@ def main() -> int:
         print(f"{name:31s} p50 {c['step_p50_ns']:7.0f} ns  p90 {c['step_p90_ns']:7.0f} ns  "
               f"p99.9 {c['step_p999_ns']:7.0f} ns  mean {c['step_mean_ns']:7.0f} ns  ({c['samples']:.0f} steps, "
               f"each timed; clock overhead {c['clock_overhead_ns']:.0f} ns included)")
-    print(f"Estimator.run                   {run_ns:9.0f} ns/sample  ({n} rows)")
+    print(f"Estimator.run                   {run_ns:9.0f} ns/sample  ({n} rows, {len(out.columns)} output columns)")
+    print(f"Estimator.run, {len(FEW_COLUMNS)} columns         {run_few_ns:9.0f} ns/sample  ({', '.join(FEW_COLUMNS)})")
+    print(f"Estimator.run, no columns       {run_none_ns:9.0f} ns/sample  (the loop and the steps alone)")
     print(f"NumPy implementation            {numpy_ns:9.0f} ns/sample  ({m} rows)")
     print(f"per-row Estimator.step loop     {step_loop_ns:9.0f} ns/sample  ({len(records)} rows)")
     print(f"ratio NumPy / Estimator.run            {numpy_ns / run_ns:8.1f}x  (goal >= 10)")
     print(f"ratio step loop / Estimator.run        {step_loop_ns / run_ns:8.1f}x  (goal >= 50)")
-    print(f"ratio Estimator.run / C++ step mean    {run_ns / cpp['step_mean_ns']:8.2f}x")
+    print(f"ratio Estimator.run / C++ step mean    {run_ns / cpp['step_mean_ns']:8.2f}x  "
+          f"(run overhead {run_ns - cpp['step_mean_ns']:.0f} ns/sample; writing the outputs "
+          f"{run_ns - run_none_ns:.0f} ns/sample)")
     print(f"samples accepted by the fusion {accepted:.1%}; with a monitor fault {fired:.1%}")
     for name, value in diffs.items():
         print(f"max |C++ - NumPy| {name:24s} {value:.3e}")
     ok = all(v <= TOLERANCE for v in diffs.values())
     print(f"agreement: {'yes' if ok else 'NO'} (tolerance {TOLERANCE:g} on every column above, {m} rows)")
+    if args.json:
+        print(json.dumps({
+            "samples": n, "numpy_samples": m, "step_rows": len(records), "load_average": os.getloadavg()[0],
+            "step_bundled_ns": bundled, "step_ns": cpp, "run_ns": run_ns, "run_few_columns_ns": run_few_ns,
+            "run_no_columns_ns": run_none_ns, "numpy_ns": numpy_ns, "step_loop_ns": step_loop_ns,
+            "max_abs_difference": diffs, "agreement": ok, "accepted_share": accepted, "monitor_fault_share": fired}))
     return 0 if ok else 1
 
 
