@@ -3,7 +3,7 @@
 Runs the benchmark scripts as subprocesses (modest sizes by default: a few minutes on the shared
 2-core box) and prints one table:
 
-    python benchmarks/run_all.py [--quick] [--ecu build/cpp/tyrefric-ecu] [--only estimator import ...]
+    python benchmarks/run_all.py [--quick] [--markdown] [--ecu build/cpp/tyrefric-ecu] [--only estimator import ...]
 
 - ``estimator_bench.py --json``: C++ ``step()`` p50 / p90 / p99.9, ``Estimator.run`` against the
   NumPy implementation and a per-row ``step`` loop, and ``run``'s overhead over the C++ step;
@@ -98,7 +98,7 @@ def estimator_rows(quick: bool, raw: bool) -> List[Row]:
         Row("Estimator.run, 5 columns", ns(out["run_few_columns_ns"]), "Estimator.run, all columns", ns(run),
             f"{out['run_few_columns_ns'] / run:.2f}x"),
         Row("NumPy vs C++ agreement", "yes" if out["agreement"] else "NO",
-            goal="max |diff| <= 1e-9"),
+            goal="max abs difference <= 1e-9"),
     ]
     return rows
 
@@ -155,9 +155,9 @@ def import_rows(quick: bool, raw: bool) -> List[Row]:
     ms = lambda x: f"{x * 1e3:.0f} ms"  # noqa: E731
     return [
         Row("import tyrefric", ms(s["import tyrefric"]), "empty interpreter", ms(empty),
-            f"+{ms(s['import tyrefric'] - empty)}", "<= 100 ms"),
+            f"{(s['import tyrefric'] - empty) * 1e3:+.0f} ms", "<= 100 ms"),
         Row("from tyrefric import Estimator", ms(s["from tyrefric import Estimator"]), "import numpy",
-            ms(s["import numpy"]), f"+{ms(s['from tyrefric import Estimator'] - s['import numpy'])}"),
+            ms(s["import numpy"]), f"{(s['from tyrefric import Estimator'] - s['import numpy']) * 1e3:+.0f} ms"),
         Row("heavy modules after import tyrefric", " ".join(out["heavy_modules"]) or "none", goal="none"),
     ]
 
@@ -177,9 +177,13 @@ def demo_rows(quick: bool) -> List[Row]:
     return [Row(f"tyrefric demo ({what}, {figures} figures)", f"{wall:.1f} s", goal="<= 8 s" if not quick else "")]
 
 
-def table(rows: List[Row]) -> str:
+def table(rows: List[Row], markdown: bool = False) -> str:
     head = Row("quantity", "value", "baseline", "baseline value", "ratio", "goal")
     cells = [[r.quantity, r.value, r.baseline, r.baseline_value, r.ratio, r.goal] for r in [head] + rows]
+    if markdown:  # for docs/benchmarks.md
+        lines = ["| " + " | ".join(c) + " |" for c in cells]
+        lines.insert(1, "|---|---|---|---|---|---|")
+        return "\n".join(lines)
     widths = [max(len(c[i]) for c in cells) for i in range(6)]
     lines = [" | ".join(c[i].ljust(widths[i]) for i in range(6)).rstrip() for c in cells]
     lines.insert(1, "-+-".join("-" * w for w in widths))
@@ -192,6 +196,7 @@ def main() -> int:
     parser.add_argument("--only", nargs="+", choices=SECTIONS, default=list(SECTIONS))
     parser.add_argument("--ecu", default=None, help="tyrefric-ecu program (default: build/cpp's, else on PATH)")
     parser.add_argument("--raw", action="store_true", help="also print each script's whole output (stderr)")
+    parser.add_argument("--markdown", action="store_true", help="print the table as Markdown")
     args = parser.parse_args()
     ecu = args.ecu or next((str(p) for p in (ROOT / "build/cpp/tyrefric-ecu",) if p.exists()), None) \
         or shutil.which("tyrefric-ecu")
@@ -209,7 +214,7 @@ def main() -> int:
     if "demo" in args.only:
         rows += demo_rows(args.quick)
     load_after = os.getloadavg()
-    print(table(rows))
+    print(table(rows, args.markdown))
     print(f"\n{os.cpu_count()} CPUs; load average (1, 5, 15 min) before {' '.join(f'{x:.2f}' for x in load_before)}, "
           f"after {' '.join(f'{x:.2f}' for x in load_after)}; {time.perf_counter() - start:.0f} s in all")
     return 0
