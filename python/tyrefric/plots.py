@@ -68,7 +68,9 @@ def _grid(plt, rows: int, cols: int, **kwargs):
 
 
 def _panel(ax, title: str, unit: str):
-    ax.set_title(title, fontsize=10)
+    # y=1: where matplotlib's automatic title placement puts it on these axes (no ticks on top),
+    # without measuring the axes at every draw.
+    ax.set_title(title, fontsize=10, y=1.0)
     ax.set_ylabel(unit)
     ax.set_xlabel("t [s]")
     ax.grid(True, alpha=0.3)
