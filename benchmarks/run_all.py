@@ -111,7 +111,9 @@ def loose_rates(text: str) -> List[tuple]:
         if not match:
             continue
         value = float(match.group(1).replace(",", "")) * (1e6 if match.group(2) else 1.0)
-        label = line[: line.find(":")] if ":" in line[: match.start()] else line[: match.start()]
+        head = line[: match.start()].strip()
+        # "name   wall   1,234 frames/s ...": the name ends at the first run of spaces; else at a colon.
+        label = re.split(r"\s{2,}", head)[0] if re.search(r"\s{2,}", head) else head.split(":")[0]
         found.append((label.strip(" :-") or line.strip(), value))
     return found
 
