@@ -343,14 +343,26 @@ TEST(Fusion, ConvergesHoldsGatesAndReacquires) {
   EXPECT_EQ(g.std(), 0.5);
 }
 
+namespace {
+// A fusion with the change detector (k = 0.5, h = 5) and neither random walk nor gain floor to
+// speak of, converged on 0.8 with P ~ 0: the CUSUM sees z = innovation / sample sigma.
+FusionConfig detector_config(double threshold = 5.0) {
+  FusionConfig cfg;
+  cfg.initial_mu = 1.0, cfg.initial_std = 0.5, cfg.process_noise_per_sqrt_s = 1e-6, cfg.outlier_gate_sigma = 4.0;
+  cfg.follow_time_s = 1e4, cfg.min_std = 0.0, cfg.change_drift_sigma = 0.5, cfg.change_threshold_sigma = threshold;
+  return cfg;
+}
+FrictionFusion converged_on_0_8(const FusionConfig& cfg) {
+  FrictionFusion f(cfg);
+  for (int k = 0; k < 2000; ++k) f.step(0.01, true, 0.8, 0.01);
+  return f;
+}
+}  // namespace
+
 TEST(Fusion, ChangeDetectorReopensOnAPersistentDriftInsideTheGate) {
   // Closed form (docs/method.md 6, change detector): converged with P ~ 0, samples 2 sigma away
   // give z = 2 each; with drift k = 0.5 the CUSUM reads 1.5, 3.0, 4.5, 6.0: the 4th exceeds h = 5.
-  FusionConfig cfg;
-  cfg.initial_mu = 1.0, cfg.initial_std = 0.5, cfg.process_noise_per_sqrt_s = 1e-6, cfg.outlier_gate_sigma = 4.0;
-  cfg.follow_time_s = 1e4, cfg.min_std = 0.0, cfg.change_drift_sigma = 0.5, cfg.change_threshold_sigma = 5.0;
-  FrictionFusion f(cfg);
-  for (int k = 0; k < 2000; ++k) f.step(0.01, true, 0.8, 0.01);
+  FrictionFusion f = converged_on_0_8(detector_config());
   ASSERT_NEAR(f.mean(), 0.8, 1e-6);
   std::vector<FusionOutcome> outcomes;
   for (int k = 0; k < 4; ++k) outcomes.push_back(f.step(0.01, true, 0.9, 0.05));
@@ -362,9 +374,7 @@ TEST(Fusion, ChangeDetectorReopensOnAPersistentDriftInsideTheGate) {
   EXPECT_NEAR(f.std(), 0.05, 0.001);  // as uncertain as that one sample, no longer 0.01/sqrt(2000)
 
   // Off (threshold 0): the same drift is only followed at the filter's own pace.
-  cfg.change_threshold_sigma = 0.0;
-  FrictionFusion off(cfg);
-  for (int k = 0; k < 2000; ++k) off.step(0.01, true, 0.8, 0.01);
+  FrictionFusion off = converged_on_0_8(detector_config(0.0));
   for (int k = 0; k < 100; ++k) EXPECT_EQ(off.step(0.01, true, 0.9, 0.05), FusionOutcome::accepted);
   EXPECT_LT(off.mean(), 0.81);
 }
@@ -372,11 +382,7 @@ TEST(Fusion, ChangeDetectorReopensOnAPersistentDriftInsideTheGate) {
 TEST(Fusion, ASingleSpikeDoesNotFireTheChangeDetector) {
   // z is capped at the gate (4): one spike adds 3.5 < h = 5, and samples on the estimate take
   // 0.5 off again each, so no number of isolated spikes a few samples apart re-opens it.
-  FusionConfig cfg;
-  cfg.initial_mu = 1.0, cfg.initial_std = 0.5, cfg.process_noise_per_sqrt_s = 1e-6, cfg.outlier_gate_sigma = 4.0;
-  cfg.follow_time_s = 1e4, cfg.min_std = 0.0, cfg.change_drift_sigma = 0.5, cfg.change_threshold_sigma = 5.0;
-  FrictionFusion f(cfg);
-  for (int k = 0; k < 2000; ++k) f.step(0.01, true, 0.8, 0.01);
+  FrictionFusion f = converged_on_0_8(detector_config());
   for (int spike = 0; spike < 20; ++spike) {
     EXPECT_EQ(f.step(0.01, true, 3.0, 0.05), FusionOutcome::rejected);
     for (int k = 0; k < 8; ++k) EXPECT_EQ(f.step(0.01, true, 0.8, 0.05), FusionOutcome::accepted);
