@@ -385,15 +385,13 @@ def covering_loads(valid_min_n: float, valid_max_n: float) -> List[float]:
     return [float(lo)] + inner + [float(hi)]
 
 
-def _reset_caster_moment_per_n(config_path, reset_load: float) -> float:
+def _reset_caster_moment_per_n(config, reset_load: float) -> float:
     """The caster moment per newton of the left tyre's Fy at the reset pose (straight ahead, the arm
     angle of the reset load), as a tyre aligning moment [N m / N]: the estimator's own corner
     model (docs/method.md 3)."""
     from tyrefric import geometry
-    from tyrefric.config import load_config
     from tyrefric.vehicle import arm_angle_from_wheel_load
 
-    config = load_config(config_path)
     arm = float(np.asarray(arm_angle_from_wheel_load(config, reset_load)))
     m = {k: float(np.asarray(v)) for k, v in geometry.corner_moments(config, "left", 0.0, 1000.0, reset_load, 0.0,
                                                                       arm).items()}
@@ -405,7 +403,8 @@ def _run(args: argparse.Namespace) -> int:
     loads = [float(v) for v in args.loads.split(",")] if args.loads else None
     from tyrefric.config import load_config
 
-    config = load_config(args.config).to_dict()
+    loaded = load_config(args.config)
+    config = loaded.to_dict()
     if loads is None and pathlib.Path(args.data).suffix.lower() == ".tir":
         # Default grid: the estimator needs the table over the config's valid wheel-load range.
         valid = config["sensors"]["wheel_load"]["valid"]
@@ -423,7 +422,7 @@ def _run(args: argparse.Namespace) -> int:
         sweeps = (sweeps_from_tir(path, [0.8 * reset_load, reset_load, 1.2 * reset_load], scalings, max_slip_deg=1.0,
                                   step_deg=0.01, scaling_coefficients=parse_scaling(args.tir_scaling))
                   if path.suffix.lower() == ".tir" else read_sweeps(path))
-        reset = reset_state(straight_ahead_forces(sweeps, reset_load), _reset_caster_moment_per_n(args.config, reset_load))
+        reset = reset_state(straight_ahead_forces(sweeps, reset_load), _reset_caster_moment_per_n(loaded, reset_load))
         for level, (fy0, mz0) in reset.levels.items():
             name = "bench" if level is None else f"friction scaling {level:g}"
             print(f"straight ahead at the piezo reset (Fz = {reset_load:.0f} N, {name}): Fy0 = {fy0:+.1f} N, "
