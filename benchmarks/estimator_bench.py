@@ -210,6 +210,28 @@ def numpy_inversion(fy, mz, fz, a, t, upper_end=True):
     return lam, mu, mu if observable else None, sigma, model, mu_used, sig_fy / fz, False
 
 
+def numpy_trail_residual(fy, mz, fz, a, mu, mu_std, t):
+    """The sample's trail against the brush's prediction at the estimate, normalised (docs/method.md 6,
+    "Trail residual"); None where there is no prediction."""
+    sd, me = t["input_std"], t["model_error"]
+    f = abs(fy)
+    if f < t["min_lateral_force"] or f / fz < t["min_mu_used"] or not mu > 0.0:
+        return None
+    sig_fy = math.hypot(sd["lateral_force"], me["lateral_force_relative"] * f)
+    sig_mz = math.hypot(sd["aligning_moment"], math.hypot(me["trail_relative"] * abs(mz),
+                                                           math.hypot(me["aligning_moment"], me["reset_moment"])))
+    trail, u = -mz / fy, f / (mu * fz)
+    lam = (1.0 - min(max(u, 0.0), 1.0)) ** (1.0 / 3.0)
+    q = 1.0 + lam + lam * lam
+    pred = a * lam**3 / q
+    slope = -a * (3.0 + 2.0 * lam + lam * lam) / (3.0 * q * q) if u < 1.0 else 0.0
+    d_f, d_fz, d_mu = -(trail + slope * u) / f, slope * u / fz, slope * u / mu
+    d_a = -pred / a if u < 1.0 else 0.0
+    var = ((sig_mz / f) ** 2 + (d_f * sig_fy) ** 2 + (d_fz * sd["wheel_load"]) ** 2 + (d_a * sd["half_length"]) ** 2
+           + (d_mu * mu_std) ** 2)
+    return (trail - pred) / math.sqrt(var) if var > 0.0 else None
+
+
 def numpy_yaw_acceleration(t, r, cutoff_hz):
     tau = math.sqrt(math.sqrt(2) - 1) / (2 * math.pi * cutoff_hz)
     out = np.zeros_like(r)
@@ -238,6 +260,35 @@ class _Fusion:
         self.f = f
         self.mean, self.var, self.model, self.gated = f["initial_mu"], f["initial_std"] ** 2, 0.0, [0.0, 0.0, 0.0]
         self.cusum, self.primed, self.updates, self.gated_count = [0.0, 0.0], False, 0, 0
+        self.trail, self.trail_mean, self.trail_primed = [0.0, 0.0], 0.0, False
+
+    def reopen(self):
+        f = self.f
+        self.var, self.model, self.primed, self.updates = max(self.var, f["initial_std"] ** 2), 0.0, False, 0
+        self.cusum[:], self.trail[:], self.trail_mean, self.trail_primed = [0.0, 0.0], [0.0, 0.0], 0.0, False
+        self.gated[:] = [0.0, 0.0, 0.0]
+        self.gated_count = 0
+
+    def check_trail(self, dt, z):
+        """The trail check (docs/method.md 6): "none", "accepted", "rejected" or "reopened"."""
+        f = self.f
+        if self.updates == 0:
+            return "none"
+        gate = f["outlier_gate_sigma"]
+        change = z - self.trail_mean if self.trail_primed else 0.0
+        zc = min(max(z, -gate), gate)
+        self.trail_mean = self.trail_mean - math.expm1(-dt / f["follow_time_s"]) * (zc - self.trail_mean) \
+            if self.trail_primed else zc
+        self.trail_primed = True
+        if f["change_threshold_sigma"] > 0.0:
+            c = min(max(change, -gate), gate)
+            self.trail[0] = max(0.0, self.trail[0] + c - f["change_drift_sigma"])
+            self.trail[1] = max(0.0, self.trail[1] - c - f["change_drift_sigma"])
+            if max(self.trail) > f["change_threshold_sigma"]:
+                self.reopen()
+                return "reopened"
+        k = f["trail_contradiction_sigma"]
+        return "rejected" if k > 0.0 and (abs(z) > k or max(self.trail) > k) else "accepted"
 
     def std(self):
         return math.sqrt(self.var + self.model * self.model)
@@ -262,10 +313,7 @@ class _Fusion:
             self.cusum[0] = max(0.0, self.cusum[0] + zn - f["change_drift_sigma"])
             self.cusum[1] = max(0.0, self.cusum[1] - zn - f["change_drift_sigma"])
             if max(self.cusum) > f["change_threshold_sigma"]:
-                self.var, self.model, self.primed, self.updates = max(self.var, f["initial_std"] ** 2), 0.0, False, 0
-                self.cusum[:] = [0.0, 0.0]
-                g[:] = [0.0, 0.0, 0.0]
-                self.gated_count = 0
+                self.reopen()
                 reopened = True
         if nu * nu > gate ** 2 * (self.var + rr):
             g[0] += dt
@@ -276,6 +324,7 @@ class _Fusion:
                 self.mean, self.var, self.model, self.primed = g[1] / g[2], rr, m, True
                 self.updates, self.gated_count = self.gated_count, 0
                 g[:] = [0.0, 0.0, 0.0]
+                self.trail[:], self.trail_mean, self.trail_primed = [0.0, 0.0], 0.0, False
                 return "reacquired"
             return "rejected"
         g[:] = [0.0, 0.0, 0.0]
@@ -358,12 +407,18 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
             mirror = -1.0 if j else 1.0
             lam, mu_fy, mu, sigma, model, mu_used, used_std, sign_bad = numpy_inversion(
                 mirror * fy, mirror * mz, fz[w][i], a, t)
+            check = "none"
+            if not blocked[i] and not sign_bad:
+                z = numpy_trail_residual(mirror * fy, mirror * mz, fz[w][i], a, fusion[j].mean, fusion[j].std(), t)
+                if z is not None:
+                    check = fusion[j].check_trail(dt, z)
             outcome = fusion[j].step(dt, not blocked[i] and mu is not None and mu <= mu_max + 3.0 * sigma, mu, sigma,
                                      model)
             if not blocked[i] and not sign_bad:
                 lower = max(0.0, mu_used - k_lower * used_std)
                 fusion[j].mean = max(fusion[j].mean, min(lower, mu_max))
-            trusted[j] = (not load_bad[i] and outcome != "rejected" and fusion[j].updates >= t["fusion"]["min_updates"]
+            trusted[j] = (not load_bad[i] and outcome != "rejected" and check != "rejected"
+                          and fusion[j].updates >= t["fusion"]["min_updates"]
                           and fusion[j].std() <= max_std and fusion[j].mean <= mu_max)
             out[f"mz_tyre_{w}"][i], out[f"fy_{w}"][i], out[f"adhesion_fraction_{w}"][i] = mz, fy, lam
             out[f"mu_potential_fy_{w}"][i] = mu_fy

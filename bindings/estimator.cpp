@@ -408,6 +408,7 @@ py::dict config_dict(const EstimatorConfig& c) {
   f["process_noise_per_sqrt_s"] = e.fusion.process_noise_per_sqrt_s, f["outlier_gate_sigma"] = e.fusion.outlier_gate_sigma;
   f["follow_time_s"] = e.fusion.follow_time_s, f["min_std"] = e.fusion.min_std;
   f["change_drift_sigma"] = e.fusion.change_drift_sigma, f["change_threshold_sigma"] = e.fusion.change_threshold_sigma;
+  f["trail_contradiction_sigma"] = e.fusion.trail_contradiction_sigma;
   f["min_updates"] = e.fusion.min_updates;
   est["fusion"] = f;
   py::dict tl;

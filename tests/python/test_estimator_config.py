@@ -18,7 +18,7 @@ OPTIONAL_KEYS = {"tyre.name", "estimator.vertical_load_moment", "estimator.later
                  "estimator.lower_bound_sigmas", "estimator.model_error.lateral_force_relative",
                  "estimator.model_error.trail_relative", "estimator.model_error.aligning_moment_nm",
                  "estimator.fusion.change_drift_sigma", "estimator.fusion.change_threshold_sigma",
-                 "estimator.fusion.min_updates"}
+                 "estimator.fusion.min_updates", "estimator.fusion.trail_contradiction_sigma"}
 
 
 def leaves(table, prefix=""):

@@ -288,6 +288,7 @@ TuningConfig read_tuning(TableReader r) {
     t.fusion.min_std = f.number_in("min_std", 0.0, 1.0);
     t.fusion.change_drift_sigma = f.number_in_or("change_drift_sigma", 0.0, 10.0, 0.5);
     t.fusion.change_threshold_sigma = f.number_in_or("change_threshold_sigma", 0.0, 100.0, 0.0);
+    t.fusion.trail_contradiction_sigma = f.number_in_or("trail_contradiction_sigma", 0.0, 100.0, 0.0);
     t.fusion.min_updates = static_cast<int>(f.number_in_or("min_updates", 0.0, 1e6, 0.0));
     f.finish();
   }

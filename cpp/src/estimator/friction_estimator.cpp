@@ -318,8 +318,8 @@ FrictionEstimator::WheelStage FrictionEstimator::invert_wheel(Wheel& w, double t
   // A calibrated table describes the tyre mounted on the left; the right tyre is its mirror
   // image (TYRESIDE), T_right(u; sign) = T_left(u; -sign), so the right wheel reads it mirrored.
   // The brush is symmetric, so this changes nothing there.
-  const double mirror = w.kinematics.axis().side() == geometry::Side::right ? -1.0 : 1.0;
-  stage.inversion = inversion_.invert(mirror * fy, mirror * m.tyre, fz, a);  // docs/method.md 6
+  stage.mirror = w.kinematics.axis().side() == geometry::Side::right ? -1.0 : 1.0;
+  stage.inversion = inversion_.invert(stage.mirror * fy, stage.mirror * m.tyre, fz, a);  // docs/method.md 6
   stage.half_length = a;
   stage.learned_t0 = learned_t0;
   stage.flags = flags | stage.inversion.flags;
@@ -350,6 +350,15 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
 
   // A per-sample value beyond the physically possible is no measurement (docs/method.md 6).
   const bool plausible = inv.mu_potential <= config_.estimator.mu_max + 3.0 * inv.mu_potential_std;
+  // The trail-residual check against the estimate before this sample (docs/method.md 6): also on
+  // samples whose trail is too long to invert, which say the most against a low estimate.
+  constexpr std::uint32_t kTrailRegimes = bit(Flag::insufficient_excitation) | bit(Flag::trail_above_adhesion_limit);
+  FusionOutcome trail_check = FusionOutcome::predicted_only;
+  if ((flags & blocking_flags_ & ~kTrailRegimes) == 0 && m.valid) {
+    const TrailResidual r = inversion_.trail_residual(stage.mirror * fy, stage.mirror * m.tyre, fz, a,
+                                                      w.fusion.mean(), w.fusion.std());
+    if (r.valid) trail_check = w.fusion.check_trail(dt, r.normalised);
+  }
   // A sample whose upper end is unbounded says only "at least": no value for the fusion.
   const FusionOutcome outcome = w.fusion.step(dt, observable && plausible && inv.upper_bounded, inv.mu_potential,
                                               inv.mu_potential_std,
@@ -363,9 +372,10 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
     lower = std::fmax(0.0, inv.mu_used - config_.estimator.lower_bound_sigmas * inv.mu_used_std);
     w.fusion.raise_to(std::fmin(lower, config_.estimator.mu_max));
   }
-  if (outcome == FusionOutcome::rejected) flags |= bit(Flag::outlier_rejected);
+  const bool contradicted = trail_check == FusionOutcome::rejected;
+  if (outcome == FusionOutcome::rejected || contradicted) flags |= bit(Flag::outlier_rejected);
   if (outcome == FusionOutcome::reacquired) flags |= bit(Flag::fusion_reacquired);
-  if (outcome == FusionOutcome::reopened) flags |= bit(Flag::surface_change);
+  if (outcome == FusionOutcome::reopened || trail_check == FusionOutcome::reopened) flags |= bit(Flag::surface_change);
   if (outcome == FusionOutcome::accepted || outcome == FusionOutcome::reacquired || outcome == FusionOutcome::reopened) {
     flags |= bit(Flag::measurement_accepted);
   }
@@ -374,7 +384,7 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   // are being gated out (a change or a fault: either way the held value is in doubt).
   // And not before min_updates samples have been taken since the estimate (re)started: a few
   // samples (often a noise-made full-sliding one at the start) must not make it valid.
-  if ((flags & fault_flags_) != 0 || outcome == FusionOutcome::rejected ||
+  if ((flags & fault_flags_) != 0 || outcome == FusionOutcome::rejected || contradicted ||
       w.fusion.updates() < config_.estimator.fusion.min_updates ||
       !(w.fusion.std() <= config_.estimator.monitors.max_valid_std) ||
       !(w.fusion.mean() <= config_.estimator.mu_max)) {

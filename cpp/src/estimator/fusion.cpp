@@ -17,9 +17,47 @@ void FrictionFusion::reset() noexcept {
   variance_ = config_.initial_std * config_.initial_std;
   time_since_update_ = gated_time_ = gated_sum_ = gated_weight_ = 0.0;
   gated_count_ = 0;
-  model_std_ = cusum_up_ = cusum_down_ = 0.0;
+  model_std_ = cusum_up_ = cusum_down_ = trail_up_ = trail_down_ = trail_mean_ = 0.0;
+  model_primed_ = trail_primed_ = false;
+  updates_ = 0;
+}
+
+void FrictionFusion::reopen() noexcept {
+  // Start again from the prior's uncertainty, so the next samples set the level (and sigma says
+  // "unknown" until then).
+  variance_ = std::max(variance_, config_.initial_std * config_.initial_std);
+  model_std_ = 0.0;
   model_primed_ = false;
   updates_ = 0;
+  cusum_up_ = cusum_down_ = trail_up_ = trail_down_ = trail_mean_ = 0.0;
+  trail_primed_ = false;
+  gated_time_ = gated_sum_ = gated_weight_ = 0.0;
+  gated_count_ = 0;
+}
+
+FusionOutcome FrictionFusion::check_trail(double dt, double normalised) noexcept {
+  if (updates_ == 0 || !std::isfinite(normalised)) return FusionOutcome::predicted_only;
+  if (!(dt >= 0.0) || !std::isfinite(dt)) dt = 0.0;
+  const double gate = config_.outlier_gate_sigma;
+  const double change = trail_primed_ ? normalised - trail_mean_ : 0.0;
+  const double kappa = -std::expm1(-dt / config_.follow_time_s);
+  trail_mean_ = trail_primed_ ? trail_mean_ + kappa * (std::clamp(normalised, -gate, gate) - trail_mean_)
+                              : std::clamp(normalised, -gate, gate);
+  trail_primed_ = true;
+  if (config_.change_threshold_sigma > 0.0) {
+    const double z = std::clamp(change, -gate, gate);
+    trail_up_ = std::max(0.0, trail_up_ + z - config_.change_drift_sigma);
+    trail_down_ = std::max(0.0, trail_down_ - z - config_.change_drift_sigma);
+    if (trail_up_ > config_.change_threshold_sigma || trail_down_ > config_.change_threshold_sigma) {
+      reopen();
+      return FusionOutcome::reopened;
+    }
+  }
+  // Contradicted: this residual alone, or the drift summed so far (a change under way that has
+  // not yet re-opened the estimate).
+  const double k = config_.trail_contradiction_sigma;
+  const bool contradicted = k > 0.0 && (std::fabs(normalised) > k || std::max(trail_up_, trail_down_) > k);
+  return contradicted ? FusionOutcome::rejected : FusionOutcome::accepted;
 }
 
 double FrictionFusion::std() const noexcept { return std::sqrt(variance_ + model_std_ * model_std_); }
@@ -50,15 +88,8 @@ FusionOutcome FrictionFusion::step(double dt, bool has_measurement, double mu, d
     cusum_up_ = std::max(0.0, cusum_up_ + z - config_.change_drift_sigma);
     cusum_down_ = std::max(0.0, cusum_down_ - z - config_.change_drift_sigma);
     if (cusum_up_ > config_.change_threshold_sigma || cusum_down_ > config_.change_threshold_sigma) {
-      // The samples no longer scatter about the estimate: start again from the prior's
-      // uncertainty, so this and the next samples set the level (and sigma says "unknown" until then).
-      variance_ = std::max(variance_, config_.initial_std * config_.initial_std);
-      model_std_ = 0.0;
-      model_primed_ = false;
-      updates_ = 0;
-      cusum_up_ = cusum_down_ = 0.0;
-      gated_time_ = gated_sum_ = gated_weight_ = 0.0;
-      gated_count_ = 0;
+      // The samples no longer scatter about the estimate: this and the next samples set the level.
+      reopen();
       reopened = true;
     }
   }
@@ -73,6 +104,8 @@ FusionOutcome FrictionFusion::step(double dt, bool has_measurement, double mu, d
     model_std_ = std::isfinite(model_sigma) ? std::min(std::max(model_sigma, 0.0), s) : 0.0;
     model_primed_ = true;
     updates_ = gated_count_;  // the restart is the mean of these
+    trail_up_ = trail_down_ = trail_mean_ = 0.0;
+    trail_primed_ = false;
     gated_time_ = gated_sum_ = gated_weight_ = 0.0;
     gated_count_ = 0;
     time_since_update_ = 0.0;

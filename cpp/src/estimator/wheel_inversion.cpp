@@ -17,19 +17,51 @@ WheelInversion::WheelInversion(const EstimatorConfig& config)
       absolute_mz_(std::hypot(config.estimator.model_error.aligning_moment, config.estimator.model_error.reset_moment)),
       characteristic_(make_characteristic(config.tyre)) {}
 
-WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, double half_length) const noexcept {
+WheelInversion::MomentSigmas WheelInversion::sigmas(double fy, double mz) const noexcept {
+  MomentSigmas s;
   // Sensor noise and model error are independent: add in quadrature (docs/method.md 6).
-  const double sigma_fy = std::hypot(sigma_.lateral_force, model_error_.lateral_force_relative * std::fabs(fy));
+  s.model_fy = model_error_.lateral_force_relative * std::fabs(fy);
+  s.fy = std::hypot(sigma_.lateral_force, s.model_fy);
   // Model error of Mz: relative (the characteristic's trail) and absolute (unmodelled moments, the
   // piezo reset state), all correlated from sample to sample (docs/method.md 6).
-  const double model_mz = std::hypot(model_error_.trail_relative * std::fabs(mz), absolute_mz_);
-  const double sigma_mz = std::hypot(sigma_.aligning_moment, model_mz);
-  const tyre::InversionSigma sigma{std::isfinite(sigma_fy) ? sigma_fy : sigma_.lateral_force,
-                                   std::isfinite(sigma_mz) ? sigma_mz : sigma_.aligning_moment, sigma_.wheel_load,
-                                   sigma_.half_length};
+  s.model_mz = std::hypot(model_error_.trail_relative * std::fabs(mz), absolute_mz_);
+  s.mz = std::hypot(sigma_.aligning_moment, s.model_mz);
+  if (!std::isfinite(s.fy)) s.fy = sigma_.lateral_force;
+  if (!std::isfinite(s.mz)) s.mz = sigma_.aligning_moment;
+  return s;
+}
+
+TrailResidual WheelInversion::trail_residual(double fy, double mz, double fz, double half_length, double mu,
+                                             double mu_std) const noexcept {
+  TrailResidual out;
+  const double f = std::fabs(fy);
+  if (!std::isfinite(fy) || !std::isfinite(mz) || !std::isfinite(fz) || !std::isfinite(mu) ||
+      !std::isfinite(mu_std) || fz <= 0.0 || mu <= 0.0 || f < min_lateral_force_ || f / fz < min_mu_used_) {
+    return out;
+  }
+  const double t = -mz / fy, u = f / (mu * fz);
+  const tyre::TrailPrediction p = characteristic_.predict_trail(u, fz, mu, half_length, fy < 0.0 ? -1 : 1);
+  if (!p.valid) return out;
+  // r = t - T(u), u = |Fy|/(mu Fz), to first order: |Fy| enters t and u, Fz and mu enter u.
+  const MomentSigmas s = sigmas(fy, mz);
+  const double d_f = -(t + p.d_du * u) / f, d_mz = 1.0 / f, d_fz = p.d_du * u / fz, d_mu = p.d_du * u / mu;
+  const double d_a = u < 1.0 && half_length > 0.0 && characteristic_.kind() == tyre::TyreCharacteristic::Kind::brush
+                         ? -p.trail / half_length : 0.0;
+  const double variance = std::pow(d_mz * s.mz, 2) + std::pow(d_f * s.fy, 2) + std::pow(d_fz * sigma_.wheel_load, 2) +
+                          std::pow(d_a * sigma_.half_length, 2) + std::pow(d_mu * mu_std, 2);
+  out.residual = t - p.trail;
+  out.normalised = variance > 0.0 ? out.residual / std::sqrt(variance) : 0.0;
+  out.valid = variance > 0.0 && std::isfinite(out.normalised);
+  return out;
+}
+
+WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, double half_length) const noexcept {
+  const MomentSigmas ms = sigmas(fy, mz);
+  const double model_mz = ms.model_mz;
+  const tyre::InversionSigma sigma{ms.fy, ms.mz, sigma_.wheel_load, sigma_.half_length};
   const tyre::InversionLimits limits{adhesion_min_, adhesion_max_, min_lateral_force_};
   // The same Jacobian with only the model errors (below), evaluated at this solution.
-  const double model_fy = model_error_.lateral_force_relative * std::fabs(fy);
+  const double model_fy = ms.model_fy;
   const tyre::InversionSigma model{model_fy, model_mz, 0.0, 0.0};
   const tyre::InversionResult b = characteristic_.invert(fy, mz, fz, half_length, 0.0, sigma, limits, &model);
   WheelInversionResult out;

@@ -269,6 +269,35 @@ double TyreCharacteristic::apparent_trail(double utilisation, double fz, double 
   return blend_value(b, utilisation, nullptr, nullptr);
 }
 
+TrailPrediction TyreCharacteristic::predict_trail(double utilisation, double fz, double mu, double half_length,
+                                                  int fy_sign) const noexcept {
+  TrailPrediction out;
+  if (!finite(utilisation) || !finite(fz) || !finite(mu) || fz <= 0.0 || mu <= 0.0) return out;
+  const double u = std::clamp(utilisation, 0.0, 1.0);
+  if (kind_ == Kind::brush) {
+    if (!finite(half_length) || half_length <= 0.0) return out;
+    // t = a g(lambda), g = lambda^3/(1 + lambda + lambda^2), lambda = (1 - u)^(1/3) (docs/method.md 5),
+    // so dt/du = -a (3 + 2 lambda + lambda^2) / (3 (1 + lambda + lambda^2)^2), finite at lambda = 0.
+    const double l = std::cbrt(1.0 - u), q = 1.0 + l + l * l;
+    out.trail = half_length * trail_over_length_from_adhesion(l);
+    out.d_du = utilisation < 1.0 ? -half_length * (3.0 + 2.0 * l + l * l) / (3.0 * q * q) : 0.0;
+    out.valid = true;
+    return out;
+  }
+  const Blend b = blend(fy_sign, fz, mu);
+  if (!(b.hi > b.lo)) return out;
+  if (u < b.lo) {
+    for (int k = 0; k < 4; ++k) {
+      if (b.weight[k] > 0.0 && b.curve[k]->first > 0) return out;
+    }
+  }
+  double d_du = 0.0;
+  out.trail = blend_value(b, std::clamp(u, b.lo, b.hi), &d_du, nullptr);
+  out.d_du = (u >= b.lo && u <= b.hi) ? d_du : 0.0;
+  out.valid = finite(out.trail) && finite(out.d_du);
+  return out;
+}
+
 TyreCharacteristic::Range TyreCharacteristic::observable_utilisation(double fz, double mu, int fy_sign) const noexcept {
   if (kind_ != Kind::table || !finite(fz) || !finite(mu)) return {};
   const Blend b = blend(fy_sign, fz, mu);

@@ -28,7 +28,8 @@ const std::set<std::string> kOptionalKeys = {
     "tyre.name", "estimator.vertical_load_moment", "estimator.lateral_force_split", "estimator.mu_max",
     "estimator.lower_bound_sigmas", "estimator.model_error.lateral_force_relative",
     "estimator.model_error.trail_relative", "estimator.model_error.aligning_moment_nm",
-    "estimator.fusion.change_drift_sigma", "estimator.fusion.change_threshold_sigma", "estimator.fusion.min_updates"};
+    "estimator.fusion.change_drift_sigma", "estimator.fusion.change_threshold_sigma", "estimator.fusion.min_updates",
+    "estimator.fusion.trail_contradiction_sigma"};
 
 void collect_leaves(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
   for (const auto& [key, node] : t) {

@@ -475,3 +475,81 @@ TEST(ClosedLoop, LeverArmTableAndVerticalLoadMomentRoutes) {
   EXPECT_NEAR(st.fl.mu_potential, mu_fl, 0.01 * mu_fl);
   EXPECT_NEAR(st.fr.mu_potential, mu_fr, 0.01 * mu_fr);
 }
+
+namespace {
+// A fusion with a first update taken (updates() > 0) and the trail check's running mean at its
+// slowest (follow_time 1e4 s): the check sums z minus about the first residual.
+FrictionFusion with_trail_check(double contradiction, double threshold = 5.0) {
+  FusionConfig cfg = detector_config(threshold);
+  cfg.trail_contradiction_sigma = contradiction;
+  FrictionFusion f(cfg);
+  f.step(0.01, true, 0.8, 0.05);
+  return f;
+}
+}  // namespace
+
+TEST(Fusion, TrailCheckSumsTheChangeOfTheResidualNotItsLevel) {
+  // Before the first update there is nothing to contradict.
+  FusionConfig cfg = detector_config();
+  cfg.trail_contradiction_sigma = 2.0;
+  FrictionFusion fresh(cfg);
+  EXPECT_EQ(fresh.check_trail(0.01, 3.0), FusionOutcome::predicted_only);
+
+  // A steady model bias (z = 1.5 on every sample, under k = 2): never contradicted, never re-opened.
+  FrictionFusion biased = with_trail_check(2.0);
+  for (int k = 0; k < 500; ++k) ASSERT_EQ(biased.check_trail(0.01, 1.5), FusionOutcome::accepted) << k;
+  // Steady beyond k: each sample is contradicted, but a level is no change: not re-opened.
+  FrictionFusion far = with_trail_check(2.0);
+  for (int k = 0; k < 500; ++k) ASSERT_EQ(far.check_trail(0.01, 2.5), FusionOutcome::rejected) << k;
+  EXPECT_EQ(far.updates(), 1);
+
+  // Closed form of a change: primed at z = 0, then z = 1.8 (< k = 2): the CUSUM (drift 0.5) reads
+  // 1.3 (accepted), 2.6 and 3.9 (above k: rejected), 5.2 (above h = 5: re-opened).
+  FrictionFusion f = with_trail_check(2.0);
+  const double mean = f.mean();
+  EXPECT_EQ(f.check_trail(0.01, 0.0), FusionOutcome::accepted);
+  EXPECT_EQ(f.check_trail(0.01, 1.8), FusionOutcome::accepted);
+  EXPECT_EQ(f.check_trail(0.01, 1.8), FusionOutcome::rejected);
+  EXPECT_EQ(f.check_trail(0.01, 1.8), FusionOutcome::rejected);
+  EXPECT_EQ(f.check_trail(0.01, 1.8), FusionOutcome::reopened);
+  EXPECT_EQ(f.updates(), 0);
+  EXPECT_GE(f.std(), 0.5);  // back at the prior's uncertainty
+  EXPECT_EQ(f.mean(), mean);  // the check never moves the mean itself
+
+  // Off (k = 0, h = 0): the same residuals are all accepted.
+  FrictionFusion off = with_trail_check(0.0, 0.0);
+  EXPECT_EQ(off.check_trail(0.01, 0.0), FusionOutcome::accepted);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(off.check_trail(0.01, 1.8), FusionOutcome::accepted);
+}
+
+TEST(ClosedLoop, AChangeToATyreThatNoLongerSlidesMakesTheHeldEstimateUnknownAtOnce) {
+  // docs/method.md 6, "Trail residual": converged at lambda 0.5, the left wheel's friction then
+  // rises so far that it is almost fully adhering (lambda 0.98, beyond adhesion_max): its samples
+  // give no value any more, so without the trail check the held 0.5-lambda estimate stays valid.
+  // Its trail is now far longer than the estimate predicts: unknown on the first sample after.
+  const auto run = [](double contradiction, double threshold) {
+    EstimatorConfig c = default_config();
+    c.estimator.fusion.trail_contradiction_sigma = contradiction;
+    c.estimator.fusion.change_threshold_sigma = threshold;
+    const double vx = 12.0, radius = 40.0, t_step = 3.0;
+    const auto before = tyrefric::testing::mu_for_adhesion(c, vx, radius, 0.5, 0.5);
+    const auto after = tyrefric::testing::mu_for_adhesion(c, vx, radius, 0.98, 0.5);
+    FrictionEstimator est(c);
+    std::vector<bool> invalid_after;
+    for (int k = 0; k * kDt < t_step + 0.05; ++k) {
+      const double t = k * kDt;
+      const double mu_fl = t < t_step ? before.first : after.first;
+      const FrictionState st = est.step(tyrefric::testing::steady_cornering(c, t, vx, radius, mu_fl, before.second, nullptr));
+      if (t < t_step && t > t_step - 0.1) {
+        EXPECT_FALSE(has(st.fl.flags, Flag::estimate_invalid)) << t;
+      }
+      if (t >= t_step) invalid_after.push_back(has(st.fl.flags, Flag::estimate_invalid));
+    }
+    return invalid_after;
+  };
+  const std::vector<bool> on = run(2.0, 5.0);
+  ASSERT_GE(on.size(), 3u);
+  for (bool invalid : on) EXPECT_TRUE(invalid);
+  const std::vector<bool> off = run(0.0, 0.0);  // the bound can fail: without the check it stays "valid"
+  EXPECT_FALSE(off.front());
+}

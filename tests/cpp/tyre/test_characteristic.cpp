@@ -229,3 +229,66 @@ TEST(Characteristic, SigmaMatchesFiniteDifferencesOfTheInversion) {
   EXPECT_NEAR(s_fz, std::fabs(d_fz) * 30.0, 1e-3 * s_fz);
   EXPECT_GT(s_fz, 0.0);
 }
+
+TEST(Characteristic, PredictedTrailOfTheBrushIsItsClosedFormWithItsSlope) {
+  // docs/method.md 5: t = a lambda^3/(1 + lambda + lambda^2), u = 1 - lambda^3; the slope
+  // against a central difference of that closed form.
+  const auto brush = TyreCharacteristic::brush();
+  const double a = 0.06, fz = 4000.0, mu = 0.8;
+  const auto closed = [&](double u) {
+    const double l = std::cbrt(1.0 - u);
+    return a * l * l * l / (1.0 + l + l * l);
+  };
+  for (double u : {0.0, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99}) {
+    const TrailPrediction p = brush.predict_trail(u, fz, mu, a);
+    ASSERT_TRUE(p.valid) << u;
+    EXPECT_NEAR(p.trail, closed(u), 1e-15) << u;
+    const double h = 1e-6;
+    const double lo = std::max(0.0, u - h), hi = u + h;
+    EXPECT_NEAR(p.d_du, (closed(hi) - closed(lo)) / (hi - lo), 1e-6 * a) << u;
+  }
+  EXPECT_NEAR(brush.predict_trail(0.0, fz, mu, a).trail, a / 3.0, 1e-15);  // full adhesion
+  const TrailPrediction beyond = brush.predict_trail(1.2, fz, mu, a);      // sliding: no trail, flat
+  EXPECT_TRUE(beyond.valid);
+  EXPECT_EQ(beyond.trail, 0.0);
+  EXPECT_EQ(beyond.d_du, 0.0);
+  EXPECT_FALSE(brush.predict_trail(0.5, fz, mu, 0.0).valid);   // no half length
+  EXPECT_FALSE(brush.predict_trail(0.5, 0.0, mu, a).valid);    // no load
+  EXPECT_FALSE(brush.predict_trail(NAN, fz, mu, a).valid);
+}
+
+TEST(Characteristic, PredictedTrailOfATableFollowsItsBranchAndRefusesBelowARisingPart) {
+  // The brush as a table: on the branch the prediction is the brush's closed form (at 4000 N,
+  // half way between a = 0.04 and 0.06, t(u) is linear in a), to the interpolation's accuracy.
+  CharacteristicTableData d;
+  d.name = "brush table";
+  d.curves = {brush_curve(2000.0, 1.0, 0.04), brush_curve(6000.0, 1.0, 0.06)};
+  const auto table = TyreCharacteristic::table(d);
+  const auto brush = TyreCharacteristic::brush();
+  for (double u : {0.2, 0.5, 0.8}) {
+    const TrailPrediction p = table.predict_trail(u, 4000.0, 0.7, 0.0);
+    ASSERT_TRUE(p.valid) << u;
+    const TrailPrediction b = brush.predict_trail(u, 4000.0, 0.7, 0.05);
+    EXPECT_NEAR(p.trail, b.trail, 1e-5) << u;
+    EXPECT_NEAR(p.d_du, b.d_du, 0.02 * std::fabs(b.d_du)) << u;
+    EXPECT_DOUBLE_EQ(p.trail, table.apparent_trail(u, 4000.0, 0.7));
+  }
+  // A curve whose apparent trail first rises with u (residual torque) and then falls: below its
+  // branch the trail is not a single-valued function of mu, so there is no prediction.
+  CharacteristicCurve rising;
+  rising.load = 4000.0, rising.mu = 1.0, rising.fy_sign = 0;
+  rising.utilisation = {0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9};
+  rising.apparent_trail = {0.002, 0.008, 0.012, 0.014, 0.011, 0.007, 0.002};
+  CharacteristicTableData r;
+  r.name = "rising table";
+  r.curves = {rising};
+  const auto with_rise = TyreCharacteristic::table(r);
+  const auto branch = with_rise.observable_utilisation(4000.0, 1.0);
+  EXPECT_NEAR(branch.lo, 0.3, 1e-12);
+  EXPECT_FALSE(with_rise.predict_trail(0.2, 4000.0, 1.0, 0.0).valid);
+  EXPECT_TRUE(with_rise.predict_trail(0.5, 4000.0, 1.0, 0.0).valid);
+  const TrailPrediction past_end = with_rise.predict_trail(0.95, 4000.0, 1.0, 0.0);  // flat beyond hi
+  EXPECT_TRUE(past_end.valid);
+  EXPECT_NEAR(past_end.trail, 0.002, 1e-12);
+  EXPECT_EQ(past_end.d_du, 0.0);
+}

@@ -93,6 +93,10 @@ struct FusionConfig {
   // sample adds z - drift; beyond the threshold the estimate re-opens. threshold 0: off.
   double change_drift_sigma = 0.5;        // [sigma]
   double change_threshold_sigma = 0.0;    // [sigma]
+  // A sample whose trail lies further than this from the trail the estimate predicts for it, or
+  // whose trail-residual CUSUM is above it, contradicts the estimate: it is "unknown" on that
+  // sample (docs/method.md 6). 0: off.
+  double trail_contradiction_sigma = 0.0;  // [sigma]
   // An estimate is reported valid only after this many samples have been taken since it
   // (re)started (reset, reacquisition, re-opening): a few samples are not an average [-].
   int min_updates = 0;

@@ -105,6 +105,7 @@ class FrictionEstimator {
     geometry::CornerMoments moments;
     WheelInversionResult inversion;
     double half_length = 0.0, learned_t0 = 0.0;
+    double mirror = 1.0;  // -1 on the right: a calibrated table describes the left tyre
     std::uint32_t flags = 0;
   };
   WheelStage invert_wheel(Wheel& w, double tie_rod_force, double arm_angle, double fz, double fy,

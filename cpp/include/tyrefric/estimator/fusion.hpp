@@ -35,6 +35,16 @@ class FrictionFusion {
   // while the trail is not informative (docs/method.md 6, "Bounds").
   void raise_to(double lower_bound) noexcept;
 
+  // A second change detector, on how far a sample's measured trail lies from the trail the
+  // estimate predicts for it (normalised, WheelInversion::trail_residual). What it sums is the
+  // change of that residual, its value less its running mean (time constant follow_time_s): a
+  // model bias shifts the residual steadily, a change of surface abruptly. The same two-sided
+  // CUSUM, capped at the gate, re-opens the estimate (reopened); a single residual, or that CUSUM,
+  // beyond trail_contradiction_sigma returns rejected (the sample contradicts the estimate);
+  // otherwise accepted. Before the
+  // first update there is nothing to contradict: predicted_only. It never moves the mean.
+  FusionOutcome check_trail(double dt, double normalised) noexcept;
+
   double mean() const noexcept { return mean_; }
   double std() const noexcept;
   double time_since_update() const noexcept { return time_since_update_; }
@@ -50,6 +60,10 @@ class FrictionFusion {
   bool model_primed_ = false;  // the floor starts at the first sample's model sigma, not at 0
   double gated_time_ = 0.0, gated_sum_ = 0.0, gated_weight_ = 0.0;
   double cusum_up_ = 0.0, cusum_down_ = 0.0;  // change detector statistics [sigma]
+  double trail_up_ = 0.0, trail_down_ = 0.0;  // ... on the trail residuals [sigma]
+  double trail_mean_ = 0.0;                     // their running mean [sigma]
+  bool trail_primed_ = false;
+  void reopen() noexcept;
   int updates_ = 0, gated_count_ = 0;
 };
 

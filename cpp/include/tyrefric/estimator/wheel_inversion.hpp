@@ -31,12 +31,31 @@ struct WheelInversionResult {
   bool upper_bounded = false;      // ... and a value, not only a lower bound: its upper end is finite
 };
 
+// A sample read against a friction coefficient (the fused estimate mu +- mu_std): its measured
+// apparent trail t = -Mz/Fy less the trail the characteristic predicts for its Fy and Fz at mu,
+// over that difference's sigma (the sensor noise and model errors of this sample and the
+// estimate's sigma carried through dT/dmu). Well conditioned where the per-sample inversion is
+// not: a trail near full adhesion says little about mu, but a lot against a low estimate
+// (docs/method.md 6, "Trail residual").
+struct TrailResidual {
+  double residual = 0.0;    // t - T(|Fy|/(mu Fz); Fz, mu) [m]
+  double normalised = 0.0;  // residual / its sigma [-]
+  bool valid = false;       // false: no prediction at this mu (out of the model's reach)
+};
+
 class WheelInversion {
  public:
   explicit WheelInversion(const EstimatorConfig& config);
   WheelInversionResult invert(double fy, double mz, double fz, double half_length) const noexcept;
+  TrailResidual trail_residual(double fy, double mz, double fz, double half_length, double mu,
+                               double mu_std) const noexcept;
 
  private:
+  struct MomentSigmas {  // one rule for both readings of a sample
+    double fy, mz, model_fy, model_mz;  // total and model-error sigma of Fy [N] and Mz [N m]
+  };
+  MomentSigmas sigmas(double fy, double mz) const noexcept;
+
   double adhesion_min_, adhesion_max_, min_lateral_force_, min_mu_used_;
   InputStd sigma_;
   ModelErrorConfig model_error_;

@@ -30,6 +30,14 @@ namespace tyrefric::tyre {
 using InversionRegime = BrushRegime;
 using InversionResult = BrushInversionResult;
 
+// The forward model at one utilisation: the apparent trail and its derivative in u, what the
+// fusion's trail-residual check compares a sample with (docs/method.md 6, "Trail residual").
+struct TrailPrediction {
+  double trail = 0.0;  // t_app(u; Fz, mu[, a]) [m]
+  double d_du = 0.0;   // dT/du at constant Fz, mu [m]; 0 where T is flat (beyond the branch's ends)
+  bool valid = false;  // false: no prediction (bad input, no branch, or below a branch whose curves rise again there)
+};
+
 // One measured or computed curve t_app(u) at one load, friction coefficient and Fy sign.
 struct CharacteristicCurve {
   double load = 0.0;                  // Fz [N]
@@ -80,6 +88,13 @@ class TyreCharacteristic {
   // interpolated like the inversion does (curves blended at the same relative position along
   // their monotonic branches); 0 outside the blended branch.
   double apparent_trail(double utilisation, double fz, double mu, int fy_sign = 1) const noexcept;
+
+  // Both kinds: the predicted apparent trail at utilisation u (clamped to [0, 1]) for a tyre of
+  // friction mu at load fz on the Fy-sign side `fy_sign`; `half_length` is the brush's a (unused
+  // by the table). A table's branch ends hold beyond it (flat), except below a branch whose curves
+  // rise again there (the residual torque): no single-valued model, invalid.
+  TrailPrediction predict_trail(double utilisation, double fz, double mu, double half_length,
+                                int fy_sign = 1) const noexcept;
 
   // Table only: the u interval of the monotonic branch at (Fz, mu, side); {0, 0} if none.
   struct Range { double lo = 0.0, hi = 0.0; };
