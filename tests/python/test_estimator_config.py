@@ -90,6 +90,15 @@ def test_shape_and_unknown_key_errors_name_path_value_and_expectation():
         tyrefric.config_from_mapping(doc)
 
 
+def test_min_updates_is_an_integer_and_a_fraction_is_named_not_truncated():
+    doc = read_document()
+    assert tyrefric.config_from_mapping(doc).to_dict()["estimator"]["fusion"]["min_updates"] == 10
+    for value, message in ((2.5, "expected an integer, got 2.5"), (-1, r"expected an integer in \[0, 1000000\], got -1")):
+        doc["estimator"]["fusion"]["min_updates"] = value
+        with pytest.raises(tyrefric.ConfigError, match=rf"^estimator\.fusion\.min_updates: {message}$"):
+            tyrefric.config_from_mapping(doc)
+
+
 def test_can_section_is_validated_by_the_can_parser_in_the_same_load():
     doc = read_document()
     doc["can"] = {"vehicle_bus": {"dbc": "x.dbc"}}

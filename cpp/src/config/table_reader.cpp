@@ -122,8 +122,24 @@ double TableReader::number_in_or(std::string_view key, double lo, double hi, dou
 std::int64_t TableReader::integer(std::string_view key) {
   const toml::node& node = require(key);
   const auto* i = node.as_integer();
-  if (!i) fail(key, "expected an integer, got " + describe(node));
+  if (!i) {
+    // A float that happens to be whole still reads as one ("2.0"), so the message shows why.
+    const auto* f = node.as_floating_point();
+    const bool whole = f && std::isfinite(f->get()) && f->get() == std::floor(f->get());
+    fail(key, "expected an integer, got " + describe(node) + (whole ? ".0" : ""));
+  }
   return i->get();
+}
+
+std::int64_t TableReader::integer_in_or(std::string_view key, std::int64_t lo, std::int64_t hi,
+                                        std::int64_t fallback) {
+  if (!has(key)) return fallback;
+  const std::int64_t v = integer(key);
+  if (v < lo || v > hi) {
+    fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                  std::to_string(v));
+  }
+  return v;
 }
 
 bool TableReader::boolean_or(std::string_view key, bool fallback) {

@@ -38,6 +38,8 @@ class TableReader {
   double number_in(std::string_view key, double lo, double hi);  // lo <= v <= hi
   double number_in_or(std::string_view key, double lo, double hi, double fallback);
   std::int64_t integer(std::string_view key);
+  // An integer lo <= v <= hi; absent: fallback. A TOML float (2.5, and also 2.0) is an error.
+  std::int64_t integer_in_or(std::string_view key, std::int64_t lo, std::int64_t hi, std::int64_t fallback);
   bool boolean_or(std::string_view key, bool fallback);
   std::string string(std::string_view key);
   std::string string_or(std::string_view key, std::string fallback);

@@ -98,3 +98,13 @@ scalar = 5
   EXPECT_EQ(error_of([&] { other.tables("scalar"); }), "other.scalar: expected an array of tables, got 5");
   EXPECT_EQ(error_of([&] { other.tables("missing"); }), "other.missing: required key is missing");
 }
+
+TEST(TableReader, OptionalIntegersRefuseFractionsAndRangesNameTheValue) {
+  const auto doc = parse_string("count = 10\nhalf = 2.5\nwhole = 2.0\nbig = 7\n", "test.toml");
+  TableReader t(doc, "fusion");
+  EXPECT_EQ(t.integer_in_or("count", 0, 100, 3), 10);
+  EXPECT_EQ(t.integer_in_or("absent", 0, 100, 3), 3);
+  EXPECT_EQ(error_of([&] { t.integer_in_or("half", 0, 100, 3); }), "fusion.half: expected an integer, got 2.5");
+  EXPECT_EQ(error_of([&] { t.integer_in_or("whole", 0, 100, 3); }), "fusion.whole: expected an integer, got 2.0");
+  EXPECT_EQ(error_of([&] { t.integer_in_or("big", 0, 5, 3); }), "fusion.big: expected an integer in [0, 5], got 7");
+}

@@ -93,7 +93,7 @@ TEST(CharacteristicConfig, KeyErrorsNameThePath) {
   EXPECT_EQ(error_of([](toml::table& d) { curve(d, 2).insert_or_assign("fy_sign", 2); }),
             "tyre.characteristic.curve[2].fy_sign: expected -1, 0 or 1, got 2");
   EXPECT_EQ(error_of([](toml::table& d) { curve(d, 2).insert_or_assign("fy_sign", 1.0); }),
-            "tyre.characteristic.curve[2].fy_sign: expected an integer, got 1");
+            "tyre.characteristic.curve[2].fy_sign: expected an integer, got 1.0");
   EXPECT_EQ(error_of([](toml::table& d) { curve(d, 0).insert_or_assign("fz", 1.0); }),
             "tyre.characteristic.curve[0].fz: unknown key");
   // Too few points.
