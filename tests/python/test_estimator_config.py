@@ -92,7 +92,7 @@ def test_shape_and_unknown_key_errors_name_path_value_and_expectation():
 
 def test_min_updates_is_an_integer_and_a_fraction_is_named_not_truncated():
     doc = read_document()
-    assert tyrefric.config_from_mapping(doc).to_dict()["estimator"]["fusion"]["min_updates"] == 10
+    assert tyrefric.config_from_mapping(doc).to_dict()["estimator"]["fusion"]["min_updates"] == 30
     for value, message in ((2.5, "expected an integer, got 2.5"), (-1, r"expected an integer in \[0, 1000000\], got -1")):
         doc["estimator"]["fusion"]["min_updates"] = value
         with pytest.raises(tyrefric.ConfigError, match=rf"^estimator\.fusion\.min_updates: {message}$"):

@@ -120,10 +120,10 @@ TEST(ClosedLoop, ASampleWhoseUpperEndIsUnboundedIsOnlyALowerBound) {
 }
 
 TEST(ClosedLoop, AFreshEstimateIsValidOnlyAfterMinUpdatesSamples) {
-  // docs/method.md 6: a few samples are not an average; the bundled min_updates is 10.
+  // docs/method.md 6: a few samples are not an average; the bundled min_updates is 30.
   const EstimatorConfig& c = default_config();
   const int n = c.estimator.fusion.min_updates;
-  ASSERT_EQ(n, 10);
+  ASSERT_EQ(n, 30);
   const auto [mu_fl, mu_fr] = tyrefric::testing::mu_for_adhesion(c, 12.0, 40.0, 0.5, 0.5);
   SensorSample s = tyrefric::testing::steady_cornering(c, 0.0, 12.0, 40.0, mu_fl, mu_fr, nullptr);
   FrictionEstimator est(c);
