@@ -226,7 +226,7 @@ def numpy_trail_residual(fy, mz, fz, a, mu, mu_std, t):
     pred = a * lam**3 / q
     slope = -a * (3.0 + 2.0 * lam + lam * lam) / (3.0 * q * q) if u < 1.0 else 0.0
     d_f, d_fz, d_mu = -(trail + slope * u) / f, slope * u / fz, slope * u / mu
-    d_a = -pred / a if u < 1.0 else 0.0
+    d_a = -pred / a
     var = ((sig_mz / f) ** 2 + (d_f * sig_fy) ** 2 + (d_fz * sd["wheel_load"]) ** 2 + (d_a * sd["half_length"]) ** 2
            + (d_mu * mu_std) ** 2)
     return (trail - pred) / math.sqrt(var) if var > 0.0 else None

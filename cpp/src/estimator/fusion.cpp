@@ -15,11 +15,13 @@ FrictionFusion::FrictionFusion(const FusionConfig& config) noexcept
 void FrictionFusion::reset() noexcept {
   mean_ = config_.initial_mu;
   variance_ = config_.initial_std * config_.initial_std;
-  time_since_update_ = gated_time_ = gated_sum_ = gated_weight_ = 0.0;
-  gated_count_ = 0;
-  model_std_ = cusum_up_ = cusum_down_ = trail_up_ = trail_down_ = trail_mean_ = 0.0;
-  model_primed_ = trail_primed_ = false;
-  updates_ = 0;
+  time_since_update_ = 0.0;
+  reopen();
+}
+
+void FrictionFusion::restart_trail_check() noexcept {
+  trail_up_ = trail_down_ = trail_mean_ = 0.0;
+  trail_primed_ = false;
 }
 
 void FrictionFusion::reopen() noexcept {
@@ -29,8 +31,8 @@ void FrictionFusion::reopen() noexcept {
   model_std_ = 0.0;
   model_primed_ = false;
   updates_ = 0;
-  cusum_up_ = cusum_down_ = trail_up_ = trail_down_ = trail_mean_ = 0.0;
-  trail_primed_ = false;
+  cusum_up_ = cusum_down_ = 0.0;
+  restart_trail_check();
   gated_time_ = gated_sum_ = gated_weight_ = 0.0;
   gated_count_ = 0;
 }
@@ -104,8 +106,7 @@ FusionOutcome FrictionFusion::step(double dt, bool has_measurement, double mu, d
     model_std_ = std::isfinite(model_sigma) ? std::min(std::max(model_sigma, 0.0), s) : 0.0;
     model_primed_ = true;
     updates_ = gated_count_;  // the restart is the mean of these
-    trail_up_ = trail_down_ = trail_mean_ = 0.0;
-    trail_primed_ = false;
+    restart_trail_check();
     gated_time_ = gated_sum_ = gated_weight_ = 0.0;
     gated_count_ = 0;
     time_since_update_ = 0.0;

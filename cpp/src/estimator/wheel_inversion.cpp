@@ -45,12 +45,11 @@ TrailResidual WheelInversion::trail_residual(double fy, double mz, double fz, do
   // r = t - T(u), u = |Fy|/(mu Fz), to first order: |Fy| enters t and u, Fz and mu enter u.
   const MomentSigmas s = sigmas(fy, mz);
   const double d_f = -(t + p.d_du * u) / f, d_mz = 1.0 / f, d_fz = p.d_du * u / fz, d_mu = p.d_du * u / mu;
-  const double d_a = u < 1.0 && half_length > 0.0 && characteristic_.kind() == tyre::TyreCharacteristic::Kind::brush
-                         ? -p.trail / half_length : 0.0;
+  // Only the brush's T depends on a (predict_trail checked a > 0 for it).
+  const double d_a = characteristic_.kind() == tyre::TyreCharacteristic::Kind::brush ? -p.trail / half_length : 0.0;
   const double variance = std::pow(d_mz * s.mz, 2) + std::pow(d_f * s.fy, 2) + std::pow(d_fz * sigma_.wheel_load, 2) +
                           std::pow(d_a * sigma_.half_length, 2) + std::pow(d_mu * mu_std, 2);
-  out.residual = t - p.trail;
-  out.normalised = variance > 0.0 ? out.residual / std::sqrt(variance) : 0.0;
+  out.normalised = variance > 0.0 ? (t - p.trail) / std::sqrt(variance) : 0.0;
   out.valid = variance > 0.0 && std::isfinite(out.normalised);
   return out;
 }

@@ -41,8 +41,8 @@ class FrictionFusion {
   // model bias shifts the residual steadily, a change of surface abruptly. The same two-sided
   // CUSUM, capped at the gate, re-opens the estimate (reopened); a single residual, or that CUSUM,
   // beyond trail_contradiction_sigma returns rejected (the sample contradicts the estimate);
-  // otherwise accepted. Before the
-  // first update there is nothing to contradict: predicted_only. It never moves the mean.
+  // otherwise accepted. Before the first update there is nothing to contradict: predicted_only.
+  // It never moves the mean.
   FusionOutcome check_trail(double dt, double normalised) noexcept;
 
   double mean() const noexcept { return mean_; }
@@ -63,7 +63,8 @@ class FrictionFusion {
   double trail_up_ = 0.0, trail_down_ = 0.0;  // ... on the trail residuals [sigma]
   double trail_mean_ = 0.0;                     // their running mean [sigma]
   bool trail_primed_ = false;
-  void reopen() noexcept;
+  void reopen() noexcept;               // back to the prior's uncertainty, every detector restarted
+  void restart_trail_check() noexcept;
   int updates_ = 0, gated_count_ = 0;
 };
 

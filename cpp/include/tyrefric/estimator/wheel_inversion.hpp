@@ -38,8 +38,7 @@ struct WheelInversionResult {
 // not: a trail near full adhesion says little about mu, but a lot against a low estimate
 // (docs/method.md 6, "Trail residual").
 struct TrailResidual {
-  double residual = 0.0;    // t - T(|Fy|/(mu Fz); Fz, mu) [m]
-  double normalised = 0.0;  // residual / its sigma [-]
+  double normalised = 0.0;  // (t - T(|Fy|/(mu Fz); Fz, mu)) / its sigma [-]
   bool valid = false;       // false: no prediction at this mu (out of the model's reach)
 };
 
