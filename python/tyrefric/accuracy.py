@@ -49,6 +49,7 @@ MIN_UTILISATION = 0.3    # samples with true u below this are not scored [-]
 WRONG_THRESHOLD = 0.15   # |error| above this while valid is "confidently wrong" [-]
 FOLLOW_TOLERANCE = 0.1   # a surface change is followed once the valid estimate is this close [-]
 FOLLOW_HOLD_S = 0.2      # ... and stays so for this long [s]
+SPLIT_MIN = 0.3          # a surface mu difference left/right at least this is a mu-split [-]
 
 #: Wear applied to a truth tyre after calibration: property-file scaling factors multiplied in
 #: (tyrefric.sim.truth_tyre.WORN_FACTORS: cornering stiffness -12 %, peak trail +15 %, residual torque +20 %).
@@ -206,6 +207,20 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
                                          hold_s=FOLLOW_HOLD_S, t_end=e) for c, e in zip(changes, ends)]
     n = int(scored.sum())
     k = int(ok.sum())
+    # The published lower bound must never be above the truth (issue 12: by at most 0.02).
+    lower_excess = (evaluation.column(results, "mu_potential_lower", wheel) - mu_true)[settled]
+    # Left/right flags against the surfaces under the two wheels (not the tyres' load-dependent mu).
+    other = "fr" if wheel == "fl" else "fl" if wheel == "fr" else wheel
+    surface_gap = np.abs(evaluation.truth_at(truth, t, "surface_mu", wheel) -
+                         evaluation.truth_at(truth, t, "surface_mu", other))
+    homogeneous = settled & (surface_gap == 0.0)
+    split = settled & (surface_gap >= SPLIT_MIN)
+    flags = results[f"flags_{wheel}"].to_numpy().astype(np.int64)
+    from tyrefric.estimator import Flag
+
+    def share(flag, where) -> float:
+        return float(((flags[where] & int(flag)) != 0).mean()) if where.any() else nan
+
     return {
         "wheel": wheel, "samples": n, "valid_samples": k,
         "coverage": k / n if n else nan,
@@ -219,6 +234,12 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
         "mu_true_mean": float(mu_true[scored].mean()) if n else nan,
         "follow_s": " ".join("never" if not math.isfinite(d) else f"{d:.2f}" for d in follow) or "-",
         "follow_worst_s": (max((d if math.isfinite(d) else math.inf) for d in follow) if follow else nan),
+        "lower_bound_excess": float(lower_excess.max()) if lower_excess.size else nan,
+        "homogeneous_samples": int(homogeneous.sum()),
+        "split_samples": int(split.sum()),
+        "left_right_inconsistent_homogeneous": share(Flag.left_right_inconsistent, homogeneous),
+        "mu_split_homogeneous": share(Flag.mu_split, homogeneous),
+        "mu_split_on_split": share(Flag.mu_split, split),
     }
 
 
@@ -268,9 +289,17 @@ class Scorecard:
         return summarise(self.rows, ["config", "tyre"])
 
 
+def _pooled(rows: pd.DataFrame, share: str, count: str) -> float:
+    """A per-row share pooled over the rows, weighted by the samples it was taken over."""
+    n = rows[count].sum()
+    return float((rows[share].fillna(0.0) * rows[count]).sum() / n) if n else float("nan")
+
+
 def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
     """One line per group: mean coverage, median of medians, worst p95, worst valid error,
-    pooled confidently-wrong share, pooled share inside 2 sigma, worst follow time."""
+    pooled confidently-wrong share, pooled share inside 2 sigma, worst follow time, the worst
+    excess of the lower bound over the truth, and the left/right flags' pooled shares (on
+    homogeneous surfaces and on mu-split)."""
     out = []
     for key, g in rows.groupby(list(by), sort=False):
         key = key if isinstance(key, tuple) else (key,)
@@ -279,6 +308,7 @@ def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
         wrong = int(scored["wrong_samples"].sum())
         inside = float((scored["within_2sigma"].fillna(0.0) * scored["valid_samples"]).sum())
         follow = scored["follow_worst_s"].dropna()
+
         out.append({
             **dict(zip(by, key)),
             "coverage": float(scored["coverage"].mean()) if len(scored) else float("nan"),
@@ -289,6 +319,10 @@ def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
             "confidently_wrong": wrong / valid if valid else float("nan"),
             "within_2sigma": inside / valid if valid else float("nan"),
             "worst_follow_s": float(follow.max()) if len(follow) else float("nan"),  # inf: never followed
+            "worst_lower_excess": float(g["lower_bound_excess"].max()),
+            "lr_inconsistent_homog": _pooled(g, "left_right_inconsistent_homogeneous", "homogeneous_samples"),
+            "mu_split_homog": _pooled(g, "mu_split_homogeneous", "homogeneous_samples"),
+            "mu_split_on_split": _pooled(g, "mu_split_on_split", "split_samples"),
             "valid_samples": valid,
         })
     return pd.DataFrame(out)
@@ -452,7 +486,12 @@ utilisation u = |Fy|/(mu Fz) >= {MIN_UTILISATION:g}. "Confidently wrong": valid 
 {FOLLOW_TOLERANCE:g} of the new mu and stays so for {FOLLOW_HOLD_S:g} s ("never" if not before the
 record ends or the next change). `worst_valid_error_any_u` is the worst valid error over all
 samples after {SKIP_S:g} s whatever the utilisation: what a user sees at low excitation, which the
-u >= {MIN_UTILISATION:g} metrics leave out. The estimator runs on the simulated sensor streams (the
+u >= {MIN_UTILISATION:g} metrics leave out. `worst_lower_excess`: the largest amount by which the
+published `mu_potential_lower` exceeds the true mu (all samples after {SKIP_S:g} s; issue 12 asks for
+at most 0.02). The left/right columns are shares of the samples after {SKIP_S:g} s with that flag:
+`lr_inconsistent_homog` and `mu_split_homog` where both wheels stand on the same surface (issue 12:
+`left_right_inconsistent` < 2 %), `mu_split_on_split` where the surfaces differ by at least
+{SPLIT_MIN:g} (it should fire). The estimator runs on the simulated sensor streams (the
 values the CAN frames carry); see `python/tyrefric/accuracy.py`.
 
 Truth tyres (Magic Formula; the worn ones are driven with the configurations calibrated on the unworn file):

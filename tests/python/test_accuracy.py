@@ -29,6 +29,7 @@ def _frames(err, util, valid, std=0.05, dt=0.01, mu=0.5):
         results[f"mu_potential_{w}"] = mu + np.asarray(err, dtype=float)
         results[f"mu_potential_std_{w}"] = std
         results[f"flags_{w}"] = np.where(np.asarray(valid), 0, invalid)
+        results[f"mu_potential_lower_{w}"] = 0.0
         truth[f"mu_{w}"] = mu
         truth[f"surface_mu_{w}"] = mu
         truth[f"utilisation_{w}"] = np.asarray(util, dtype=float)
@@ -58,6 +59,35 @@ def test_score_counts_only_settled_excited_samples_and_the_estimators_own_validi
     assert s["confidently_wrong"] == pytest.approx(10 / (scored - 100))
     assert s["within_2sigma"] == pytest.approx(1.0 - 10 / (scored - 100))
     assert s["max_abs_error_any_u"] == pytest.approx(0.5)
+
+
+def test_lower_bound_excess_and_left_right_shares_by_construction():
+    n = 1000  # 10 s at 100 Hz; after 2 s: 800 samples
+    t = np.arange(n) * 0.01
+    results, truth = _frames(np.zeros(n), np.full(n, 0.5), np.ones(n, dtype=bool), mu=0.5)
+    results["mu_potential_lower_fl"] = np.where(t < 1.0, 0.9, 0.45)  # above the truth only while settling
+    results.loc[500, "mu_potential_lower_fl"] = 0.53                   # 0.03 above: the worst after 2 s
+    # fl on asphalt 1.0 and fr on 0.5 from 6 s on (a split of 0.5): 400 split, 400 homogeneous samples.
+    truth["surface_mu_fl"] = np.where(t < 6.0, 0.5, 1.0)
+    lr, split = int(Flag.left_right_inconsistent), int(Flag.mu_split)
+    flags = np.zeros(n, dtype=np.int64)
+    flags[200:240] |= lr          # 40 of 400 homogeneous samples: 10 %
+    flags[250:270] |= split       # a false mu-split on 20 homogeneous samples: 5 %
+    flags[700:1000] |= split      # 300 of 400 split samples: 75 %
+    results["flags_fl"] = flags
+    s = accuracy.score(results, truth, "fl")
+    assert s["lower_bound_excess"] == pytest.approx(0.03)
+    assert (s["homogeneous_samples"], s["split_samples"]) == (400, 400)
+    assert s["left_right_inconsistent_homogeneous"] == pytest.approx(0.10)
+    assert s["mu_split_homogeneous"] == pytest.approx(0.05)
+    assert s["mu_split_on_split"] == pytest.approx(0.75)
+    rows = pd.DataFrame([{**s, "config": "c", "worn": False}, {**accuracy.score(results, truth, "fr"),
+                                                                  "config": "c", "worn": False}])
+    line = accuracy.summarise(rows, ["config", "worn"]).iloc[0]
+    assert line["worst_lower_excess"] == pytest.approx(0.03)
+    # fr carries no flags: pooled over both wheels' 800 homogeneous and 800 split samples.
+    assert line["lr_inconsistent_homog"] == pytest.approx(40 / 800)
+    assert line["mu_split_on_split"] == pytest.approx(300 / 800)
 
 
 def test_follow_time_of_a_surface_change():
