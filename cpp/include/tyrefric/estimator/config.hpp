@@ -140,7 +140,7 @@ struct TuningConfig {
   geometry::VerticalLoadMomentModel vertical_load_moment;
   LateralForceSplitMode lateral_force_split = LateralForceSplitMode::load;
   double mu_max = 1.6;                  // a fused value above this is physically impossible: never valid [-]
-  double lower_bound_sigmas = 2.0;      // mu_potential_lower = mu_used - k sigma(mu_used) [-]
+  double lower_bound_sigmas = 5.0;      // mu_potential_lower = mu_used - k sigma(mu_used) [-] (docs/method.md 6, "Bounds")
   InputStd input_std;
   ModelErrorConfig model_error;
   FusionConfig fusion;
