@@ -308,7 +308,6 @@ def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
         wrong = int(scored["wrong_samples"].sum())
         inside = float((scored["within_2sigma"].fillna(0.0) * scored["valid_samples"]).sum())
         follow = scored["follow_worst_s"].dropna()
-
         out.append({
             **dict(zip(by, key)),
             "coverage": float(scored["coverage"].mean()) if len(scored) else float("nan"),

@@ -7,11 +7,10 @@ from __future__ import annotations
 
 import pathlib
 
-import numpy as np
 import pytest
 
 import tyrefric
-from tyrefric import accuracy, evaluation
+from tyrefric import accuracy
 from tyrefric.config import read_document
 from tyrefric.sim.run import simulate
 
@@ -28,13 +27,7 @@ def _worst_excess(sim, k) -> float:
     if k is not None:
         doc["estimator"]["lower_bound_sigmas"] = k
     results = tyrefric.Estimator(tyrefric.config_from_mapping(doc)).run(sim.sensors)
-    t = results["t"].to_numpy()
-    settled = t >= 2.0
-    worst = -np.inf
-    for w in ("fl", "fr"):
-        excess = results[f"mu_potential_lower_{w}"].to_numpy() - evaluation.truth_at(sim.truth, t, "mu", w)
-        worst = max(worst, float(excess[settled].max()))
-    return worst
+    return max(accuracy.score(results, sim.truth, w)["lower_bound_excess"] for w in ("fl", "fr"))
 
 
 def test_the_bundled_bound_stays_below_the_truth_where_a_two_sigma_one_does_not(ramp):
