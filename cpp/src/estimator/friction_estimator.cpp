@@ -356,7 +356,7 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   FusionOutcome trail_check = FusionOutcome::predicted_only;
   if ((flags & blocking_flags_ & ~kTrailRegimes) == 0 && m.valid) {
     const TrailResidual r = inversion_.trail_residual(stage.mirror * fy, stage.mirror * m.tyre, fz, a,
-                                                      w.fusion.mean(), w.fusion.std());
+                                                      w.fusion.mean(), w.fusion.std(), inv);
     if (r.valid) trail_check = w.fusion.check_trail(dt, r.normalised);
   }
   // A sample whose upper end is unbounded says only "at least": no value for the fusion.

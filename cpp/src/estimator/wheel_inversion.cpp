@@ -32,7 +32,7 @@ WheelInversion::MomentSigmas WheelInversion::sigmas(double fy, double mz) const 
 }
 
 TrailResidual WheelInversion::trail_residual(double fy, double mz, double fz, double half_length, double mu,
-                                             double mu_std) const noexcept {
+                                             double mu_std, const WheelInversionResult& sample) const noexcept {
   TrailResidual out;
   const double f = std::fabs(fy);
   if (!std::isfinite(fy) || !std::isfinite(mz) || !std::isfinite(fz) || !std::isfinite(mu) ||
@@ -43,11 +43,10 @@ TrailResidual WheelInversion::trail_residual(double fy, double mz, double fz, do
   const tyre::TrailPrediction p = characteristic_.predict_trail(u, fz, mu, half_length, fy < 0.0 ? -1 : 1);
   if (!p.valid) return out;
   // r = t - T(u), u = |Fy|/(mu Fz), to first order: |Fy| enters t and u, Fz and mu enter u.
-  const MomentSigmas s = sigmas(fy, mz);
   const double d_f = -(t + p.d_du * u) / f, d_mz = 1.0 / f, d_fz = p.d_du * u / fz, d_mu = p.d_du * u / mu;
   // Only the brush's T depends on a (predict_trail checked a > 0 for it).
   const double d_a = characteristic_.kind() == tyre::TyreCharacteristic::Kind::brush ? -p.trail / half_length : 0.0;
-  const double variance = std::pow(d_mz * s.mz, 2) + std::pow(d_f * s.fy, 2) + std::pow(d_fz * sigma_.wheel_load, 2) +
+  const double variance = std::pow(d_mz * sample.mz_std, 2) + std::pow(d_f * sample.fy_std, 2) + std::pow(d_fz * sigma_.wheel_load, 2) +
                           std::pow(d_a * sigma_.half_length, 2) + std::pow(d_mu * mu_std, 2);
   out.normalised = variance > 0.0 ? (t - p.trail) / std::sqrt(variance) : 0.0;
   out.valid = variance > 0.0 && std::isfinite(out.normalised);
@@ -64,6 +63,8 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
   const tyre::InversionSigma model{model_fy, model_mz, 0.0, 0.0};
   const tyre::InversionResult b = characteristic_.invert(fy, mz, fz, half_length, 0.0, sigma, limits, &model);
   WheelInversionResult out;
+  out.fy_std = ms.fy;
+  out.mz_std = ms.mz;
   out.adhesion_fraction = b.adhesion_fraction;
   out.trail = b.trail;
   out.transition_point = b.transition_point;

@@ -26,6 +26,7 @@ struct WheelInversionResult {
   double mu_potential_model_std = 0.0;  // the model-error part alone: correlated, it does not average out
   double mu_used = 0.0;            // |Fy|/Fz
   double mu_used_std = 0.0;        // its sigma, with the lateral-force model error [-]
+  double fy_std = 0.0, mz_std = 0.0;  // this sample's sigma of Fy [N] and Mz [N m]: noise and model error
   std::uint32_t flags = 0;         // Flag bits of this step
   bool observable = false;         // mu_potential carries information
   bool upper_bounded = false;      // ... and a value, not only a lower bound: its upper end is finite
@@ -46,8 +47,9 @@ class WheelInversion {
  public:
   explicit WheelInversion(const EstimatorConfig& config);
   WheelInversionResult invert(double fy, double mz, double fz, double half_length) const noexcept;
-  TrailResidual trail_residual(double fy, double mz, double fz, double half_length, double mu,
-                               double mu_std) const noexcept;
+  // `sample` is invert()'s result for the same fy, mz, fz: its sigmas are reused, not recomputed.
+  TrailResidual trail_residual(double fy, double mz, double fz, double half_length, double mu, double mu_std,
+                               const WheelInversionResult& sample) const noexcept;
 
  private:
   struct MomentSigmas {  // one rule for both readings of a sample
