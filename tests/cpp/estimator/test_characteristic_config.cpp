@@ -216,3 +216,42 @@ TEST(CharacteristicConfig, TableConfigIsTheInversionTheEstimatorUses) {
   EXPECT_GT(observable, 50);
   EXPECT_GT(differs_from_brush, observable / 2);  // it is not the brush under another name
 }
+
+// The trail residual (docs/method.md 6, "Trail residual") against its closed form for the brush:
+// r = t - a rho(lambda), lambda = (1 - u)^(1/3), u = |Fy|/(mu Fz), over its first-order sigma, with
+// the sample's own sigma of Fy and Mz (noise and model error, docs/method.md 6 "Uncertainty").
+TEST(CharacteristicConfig, TrailResidualIsItsClosedFormWithTheSamplesSigmas) {
+  EstimatorConfig c = load_config(kDefault);
+  c.estimator.model_error = ModelErrorConfig{0.06, 0.05, 1.0, 2.9};  // every term non-zero
+  const WheelInversion inversion(c);
+  const auto& sd = c.estimator.input_std;
+  const auto& me = c.estimator.model_error;
+  int compared = 0;
+  for (double fy : {1500.0, -2200.0}) {
+    for (double trail : {0.008, 0.014, 0.02}) {
+      const double fz = 4000.0, a = 0.06, mu = 0.8, mu_std = 0.05, mz = -trail * fy;
+      const WheelInversionResult sample = inversion.invert(fy, mz, fz, a);
+      const TrailResidual r = inversion.trail_residual(fy, mz, fz, a, mu, mu_std, sample);
+      ASSERT_TRUE(r.valid);
+      const double f = std::fabs(fy), u = f / (mu * fz), l = std::cbrt(1.0 - u), q = 1.0 + l + l * l;
+      const double t_model = a * l * l * l / q, dt_du = -a * (3.0 + 2.0 * l + l * l) / (3.0 * q * q);
+      const double s_fy = std::hypot(sd.lateral_force, me.lateral_force_relative * f);
+      const double s_mz = std::hypot(sd.aligning_moment,
+                                     std::hypot(me.trail_relative * std::fabs(mz), std::hypot(me.aligning_moment, me.reset_moment)));
+      const double d_f = -(trail + dt_du * u) / f, d_mz = 1.0 / f, d_fz = dt_du * u / fz, d_mu = dt_du * u / mu;
+      const double d_a = -t_model / a;
+      const double sigma = std::sqrt(std::pow(d_mz * s_mz, 2) + std::pow(d_f * s_fy, 2) + std::pow(d_fz * sd.wheel_load, 2) +
+                                     std::pow(d_a * sd.half_length, 2) + std::pow(d_mu * mu_std, 2));
+      EXPECT_NEAR(r.normalised, (trail - t_model) / sigma, 1e-9 * std::max(1.0, std::fabs(r.normalised)));
+      EXPECT_NEAR(sample.fy_std, s_fy, 1e-9);
+      EXPECT_NEAR(sample.mz_std, s_mz, 1e-9);
+      // The sample's sigmas are what it reads: without them the same residual is sharper.
+      WheelInversionResult bare = sample;
+      bare.fy_std = bare.mz_std = 0.0;
+      const TrailResidual sharper = inversion.trail_residual(fy, mz, fz, a, mu, mu_std, bare);
+      EXPECT_GT(std::fabs(sharper.normalised), 1.2 * std::fabs(r.normalised));
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 6);
+}
