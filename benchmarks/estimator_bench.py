@@ -366,8 +366,10 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
                      | (fz[w] > hi_v))
     blocked = load_bad | (vx < t["min_speed"])
     lateral = vy + p["cg_to_front_axle"] * r
-    slip = {"fl": delta - np.arctan2(lateral, vx - r * 0.5 * p["track_width"]),
-            "fr": delta - np.arctan2(lateral, vx + r * 0.5 * p["track_width"])}
+    # Each wheel's steer: toe-in and compliance steer from the last sample's split (in the loop).
+    toe, compliance = d["steering"]["toe_in"], d["steering"]["compliance_steer"]
+    kinematic = {"fl": np.arctan2(lateral, vx - r * 0.5 * p["track_width"]),
+                 "fr": np.arctan2(lateral, vx + r * 0.5 * p["track_width"])}
     c_alpha = {w: np.interp(fz[w], stiff["fz_n"], stiff["stiffness_n_per_rad"]) for w in arm}
     foot = d["tyre"]["footprint"]
     geo = {}
@@ -390,18 +392,22 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
     out = {f"{k}_{w}": np.empty(n) for k in ("mz_tyre", "fy", "adhesion_fraction", "mu_potential_fy",
                                              "mu_potential", "mu_potential_std") for w in wheels}
     mu0 = t["fusion"]["initial_mu"]
+    fy_last = [0.0, 0.0]
     for i in range(n):
         dt = tt[i] - tt[i - 1] if i else 0.0
         f0, f1 = fz["fl"][i], fz["fr"][i]
         share = f0 / (f0 + f1)
         if vx[i] >= 1e-3:
             mus = [min(max(fusion[j].mean, 0.1), mu_max) if trusted[j] else mu0 for j in (0, 1)]
-            p0 = _saturating(slip["fl"][i], f0, mus[0], c_alpha["fl"][i])
-            p1 = _saturating(slip["fr"][i], f1, mus[1], c_alpha["fr"][i])
+            slip_fl = delta[i] - toe - compliance * fy_last[0] - kinematic["fl"][i]
+            slip_fr = delta[i] + toe - compliance * fy_last[1] - kinematic["fr"][i]
+            p0 = _saturating(slip_fl, f0, mus[0], c_alpha["fl"][i])
+            p1 = _saturating(slip_fr, f1, mus[1], c_alpha["fr"][i])
             if p0 * p1 > 0.0 and abs(p0 + p1) > 0.02 * (mus[0] * f0 + mus[1] * f1):
                 share = p0 / (p0 + p1)
         for j, w in enumerate(wheels):
             fy = fy_axle[i] * (share if j == 0 else 1.0 - share)
+            fy_last[j] = fy
             total, caster, vertical, ez, a = (g[i] for g in geo[w])
             mz = (total - caster * fy - vertical) / ez
             mirror = -1.0 if j else 1.0

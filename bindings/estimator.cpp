@@ -322,6 +322,7 @@ py::dict config_dict(const EstimatorConfig& c) {
   py::dict s;
   s["ratio"] = c.steering.ratio, s["steering_wheel_angles"] = c.steering.steering_wheel_angles;
   s["wheel_angles"] = c.steering.wheel_angles;
+  s["toe_in"] = c.steering.alignment.toe_in, s["compliance_steer"] = c.steering.alignment.compliance_steer;
   d["steering"] = s;
   py::dict susp;
   susp["left"] = hard_points_dict(c.suspension_left);

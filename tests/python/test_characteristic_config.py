@@ -66,10 +66,17 @@ def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys)
     del default["tyre"]["characteristic"], fresh["tyre"]["characteristic"]
     del default["tyre"]["cornering_stiffness"], fresh["tyre"]["cornering_stiffness"]
     # ... and, for the piezo chain, the tyre's straight-ahead forces at the reset load (what the
-    # chain's zero removes besides the wheel-load moment): the Magic Formula at zero slip, on a
-    # surface of unknown friction (docs/method.md 3): the midpoint of the extreme reset moments
-    # M = c Fy0 + Mz0 over the characteristic's friction scalings, sigma = half-range / sqrt(3).
+    # chain's zero removes besides the wheel-load moment): the Magic Formula at the left wheel's
+    # straight-ahead slip angle, where its toe-in and compliance steer hold it
+    # (alpha0 = -toe - c_s Fy(alpha0), solved here by bracketing), on a surface of unknown friction
+    # (docs/method.md 3): the midpoint of the extreme reset moments M = c Fy0 + Mz0 over the
+    # characteristic's friction scalings, sigma = half-range / sqrt(3).
+    from scipy.optimize import brentq
+
     config = tyrefric.load_config(DATA / "golf_mk5_variant.toml")
+    steering = config.to_dict()["steering"]
+    toe, compliance = steering["toe_in"], steering["compliance_steer"]
+    assert toe > 0.0 and compliance > 0.0  # the bundled car has both
     reset_load = config.to_dict()["estimator"]["vertical_load_reset_load"]
     tyre = mf.load(mf.DEFAULT_PROPERTY_FILE, {"LTR": 0.5, "LRES": 0.5}).mounted_on("left")
     pose = geometry.corner_moments(config, "left", 0.0, 1000.0, reset_load, 0.0,
@@ -77,7 +84,12 @@ def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys)
     c = float(pose["mz_caster"]) / (float(pose["mz_pneumatic"]) / float(pose["mz_tyre"])) / 1000.0
     forces = {}
     for scaling in (0.3, 0.6, 1.0):
-        r = tyre.evaluate(np.array([0.0]), reset_load, scaling)
+        def steer_residual(a, scaling=scaling):
+            return a + toe + compliance * float(tyre.evaluate(np.array([a]), reset_load, scaling).fy[0])
+
+        alpha0 = brentq(steer_residual, -5.0 * toe, 5.0 * toe, xtol=1e-12)
+        assert -toe < alpha0 < -0.5 * toe  # compliance gives back part of the toe's slip
+        r = tyre.evaluate(np.array([alpha0]), reset_load, scaling)
         forces[scaling] = (float(r.fy[0]), float(r.mz[0]))
     moment = {k: c * fy0 + mz0 for k, (fy0, mz0) in forces.items()}
     lo, hi = min(moment, key=moment.get), max(moment, key=moment.get)

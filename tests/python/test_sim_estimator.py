@@ -133,9 +133,12 @@ def test_brush_truth_high_mu_default_declines_the_outer_wheel(brush_truth):
 # A sample whose upper end is unbounded now bounds mu only from below (docs/method.md 6), the
 # reset state's spread is in sigma_Mz and a fresh estimate needs 10 samples: high mu never valid
 # with either brush (fr 0 %); low mu fl 48 % / 47 % valid at +0.08, fr 94 % / 99 % at +0.05 / +0.03.
+# The split with the car's toe and compliance steer (docs/method.md 2) gives the low-mu inner
+# wheel fl less force (it was overestimated by about 100 N), so a lower utilisation: 32 % / 32 %
+# valid at +0.08; the floors are those less about a fifth.
 COVERAGE_FLOORS = {("steady_high_mu", "brush_footprint", "fr"): None,
                    ("steady_high_mu", "brush_effective_trail", "fr"): None,
-                   ("steady_low_mu", "brush_footprint", "fl"): 0.4, ("steady_low_mu", "brush_effective_trail", "fl"): 0.4}
+                   ("steady_low_mu", "brush_footprint", "fl"): 0.25, ("steady_low_mu", "brush_effective_trail", "fl"): 0.25}
 BIAS_BOUNDS = {
     ("steady_high_mu", "brush_footprint"): {"fl": None, "fr": 0.29},
     ("steady_high_mu", "brush_effective_trail"): {"fl": None, "fr": 0.26},
@@ -252,9 +255,11 @@ CALIBRATED_BOUNDS = {
 # fr 7 % at -0.31; mu_split fr 87 % at +0.07; low mu fl 66 % at -0.02, fr 97 % at +0.02.
 # With lower-bound-only samples, the reset spread and min_updates: ramp fl never valid, fr 18 % at
 # +0.03; high mu fr never valid; low mu fl 54 % at -0.02, fr 99 % at +0.02; mu_split fr 99 % at +0.06.
+# With toe and compliance steer in the split: low mu fl 40 % at -0.02 (the inner wheel's force
+# no longer overestimated).
 CALIBRATED_COVERAGE = {("steady_high_mu", "fl"): None, ("mu_split", "fl"): None,
                        ("ramp_high_to_low", "fr"): 0.12, ("ramp_high_to_low", "fl"): None,
-                       ("steady_high_mu", "fr"): None, ("steady_low_mu", "fl"): 0.45}
+                       ("steady_high_mu", "fr"): None, ("steady_low_mu", "fl"): 0.3}
 CONSISTENT_INPUTS = {("steady_low_mu", "fr"), ("mu_split", "fr")}
 
 

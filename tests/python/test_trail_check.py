@@ -45,6 +45,10 @@ def _worst_valid_error_after_the_step(contradiction: float) -> float:
     sim = simulate("change_low_to_high", accuracy.sim_config_for(tyre), seed=1, frames=False)
     doc = read_document()
     doc["estimator"]["fusion"]["trail_contradiction_sigma"] = contradiction
+    # An estimator blind to the car's toe and compliance steer (their split error lowers the low
+    # estimate before the step, so that it is held valid into the new surface without the check).
+    doc["steering"]["toe_in_rad"] = 0.0
+    doc["steering"]["compliance_steer_rad_per_n"] = 0.0
     results = tyrefric.Estimator(tyrefric.config_from_mapping(doc)).run(sim.sensors)
     t = results["t"].to_numpy()
     mu = evaluation.truth_at(sim.truth, t, "mu", "fl")

@@ -65,6 +65,10 @@ SteeringConfig read_steering(TableReader r) {
   } else {
     s.ratio = r.positive("ratio");
   }
+  // Alignment spec and K&C compliance steer (docs/method.md 2): a few minutes of arc, a few tenths
+  // of a degree per kN; the bounds only catch a unit slip (degrees for radians).
+  s.alignment.toe_in = r.number_in_or("toe_in_rad", -0.02, 0.02, 0.0);
+  s.alignment.compliance_steer = r.number_in_or("compliance_steer_rad_per_n", 0.0, 1e-4, 0.0);
   r.finish();
   return s;
 }

@@ -122,6 +122,7 @@ void FrictionEstimator::reset() noexcept {
   t_last_ = 0.0;
   started_ = false;
   trusted_[0] = trusted_[1] = false;
+  fy_last_[0] = fy_last_[1] = 0.0;
 }
 
 FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
@@ -207,8 +208,12 @@ FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
     wflags[1] |= bit(Flag::wheel_load_out_of_range);
   }
   // Per-wheel slip angles, and the axle force shared by them (docs/method.md 2) or by load (thesis 6.6).
+  // Each wheel's own steer angle: toe and compliance steer, the latter from the last sample's
+  // split (one sample of lag, far below the tyre's own relaxation).
+  const vehicle::WheelSteerAngles wheel_steer =
+      vehicle::wheel_steer_angles(delta, config_.steering.alignment, fy_last_[0], fy_last_[1]);
   const vehicle::FrontWheelSlipAngles wheel_slip =
-      vehicle::front_wheel_slip_angles(config_.vehicle, v.vx, v.vy, r, delta, delta);
+      vehicle::front_wheel_slip_angles(config_.vehicle, v.vx, v.vy, r, wheel_steer.left, wheel_steer.right);
   slip_wheel_[0] = wheel_slip.valid ? wheel_slip.left : 0.0;
   slip_wheel_[1] = wheel_slip.valid ? wheel_slip.right : 0.0;
   vehicle::WheelLateralForces fy = vehicle::split_by_load(axle.front, fz[0], fz[1]);
@@ -232,6 +237,8 @@ FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
     share_[0] = split.left_share;
   }
   share_[1] = 1.0 - share_[0];
+  fy_last_[0] = fy.left;
+  fy_last_[1] = fy.right;
 
   // Plausibility monitors on the raw signals (estimator/monitors/): their flags block the
   // affected wheels, and the tie-rod forces come back with a tracked offset removed.

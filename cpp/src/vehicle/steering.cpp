@@ -8,6 +8,14 @@
 
 namespace tyrefric::vehicle {
 
+WheelSteerAngles wheel_steer_angles(double delta, const WheelAlignment& alignment, double fy_left,
+                                    double fy_right) noexcept {
+  const double c = alignment.compliance_steer;
+  const double left = std::isfinite(fy_left) ? fy_left : 0.0;  // an unknown force steers nothing
+  const double right = std::isfinite(fy_right) ? fy_right : 0.0;
+  return {delta - alignment.toe_in - c * left, delta + alignment.toe_in - c * right};
+}
+
 SteeringModel::SteeringModel(double ratio) : ratio_(ratio) {
   if (!(std::isfinite(ratio) && ratio > 0.0)) {
     throw std::invalid_argument("steering.ratio: expected a number > 0, got " + std::to_string(ratio));

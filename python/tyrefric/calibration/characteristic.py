@@ -20,7 +20,7 @@ copy (keys: docs/characteristic.md). The plot shows T for each load with the bru
 t = a_eff lambda^3/(1 + lambda + lambda^2), u = 1 - lambda^3, a_eff = 3 t0.
 
 For a piezo tie-rod chain (``estimator.vertical_load_moment = "relative_to_reset"``) the
-tyre's straight-ahead forces at the reset load (Fy0, Mz0 at zero slip: conicity, ply steer,
+tyre's straight-ahead forces at the reset load (Fy0, Mz0 at the toe's slip angle: conicity, ply steer,
 residual torque; 10-15 N m on a real tyre) are part of what the chain's zero removes. They
 change with the friction level of the surface the reset happened on, which is not known: they
 are evaluated at each friction scaling, the pair at the midpoint of the extreme reset moments is
@@ -236,10 +236,14 @@ def calibrate_source(source, loads: Optional[Sequence[float]] = None,
     return calibrate(sweeps, provenance=provenance, **options)
 
 
-def straight_ahead_forces(sweeps: Sequence[Sweep], load: float) -> Dict[Optional[float], Tuple[float, float]]:
+def straight_ahead_forces(sweeps: Sequence[Sweep], load: float, toe_in: float = 0.0,
+                          compliance_steer: float = 0.0) -> Dict[Optional[float], Tuple[float, float]]:
     """(Fy0, Mz0) per friction level: the left tyre's lateral force [N] and aligning moment [N m]
-    at zero slip angle and ``load`` [N], interpolated over slip angle then load (clamped at the
-    loads' ends). Keyed by the sweeps' friction scaling (``None`` for bench sweeps without one)."""
+    driving straight at ``load`` [N], interpolated over slip angle then load (clamped at the
+    loads' ends). Keyed by the sweeps' friction scaling (``None`` for bench sweeps without one).
+    Straight ahead the left wheel's slip angle is not zero but its steer angle
+    alpha0 = -toe_in - c Fy(alpha0) (toe-in [rad], compliance steer c [rad/N]; docs/method.md 2):
+    the fixed point, a contraction while c dFy/dalpha < 1 (any car: 0.2 for the bundled one)."""
     crossing = [s for s in sweeps if s.slip_angle[0] < 0.0 < s.slip_angle[-1]]
     if not crossing:
         raise TyreBenchError("no sweep crosses zero slip angle: the straight-ahead forces at the piezo reset "
@@ -248,8 +252,14 @@ def straight_ahead_forces(sweeps: Sequence[Sweep], load: float) -> Dict[Optional
     for level in sorted({s.friction_scaling for s in crossing}, key=lambda v: -1.0 if v is None else v):
         at = sorted((s for s in crossing if s.friction_scaling == level), key=lambda s: s.fz)
         fz = np.array([s.fz for s in at])
-        fy0 = np.array([np.interp(0.0, s.slip_angle, s.fy) for s in at])
-        mz0 = np.array([np.interp(0.0, s.slip_angle, s.mz) for s in at])
+        alpha0 = []
+        for s in at:
+            a = -toe_in
+            for _ in range(20):
+                a = -toe_in - compliance_steer * float(np.interp(a, s.slip_angle, s.fy))
+            alpha0.append(a)
+        fy0 = np.array([np.interp(a, s.slip_angle, s.fy) for a, s in zip(alpha0, at)])
+        mz0 = np.array([np.interp(a, s.slip_angle, s.mz) for a, s in zip(alpha0, at)])
         out[level] = (float(np.interp(load, fz, fy0)), float(np.interp(load, fz, mz0)))
     return out
 
@@ -422,7 +432,9 @@ def _run(args: argparse.Namespace) -> int:
         sweeps = (sweeps_from_tir(path, [0.8 * reset_load, reset_load, 1.2 * reset_load], scalings, max_slip_deg=1.0,
                                   step_deg=0.01, scaling_coefficients=parse_scaling(args.tir_scaling))
                   if path.suffix.lower() == ".tir" else read_sweeps(path))
-        reset = reset_state(straight_ahead_forces(sweeps, reset_load), _reset_caster_moment_per_n(loaded, reset_load))
+        steering = config["steering"]
+        reset = reset_state(straight_ahead_forces(sweeps, reset_load, steering["toe_in"], steering["compliance_steer"]),
+                            _reset_caster_moment_per_n(loaded, reset_load))
         for level, (fy0, mz0) in reset.levels.items():
             name = "bench" if level is None else f"friction scaling {level:g}"
             print(f"straight ahead at the piezo reset (Fz = {reset_load:.0f} N, {name}): Fy0 = {fy0:+.1f} N, "

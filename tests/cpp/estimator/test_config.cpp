@@ -29,7 +29,7 @@ const std::set<std::string> kOptionalKeys = {
     "estimator.lower_bound_sigmas", "estimator.model_error.lateral_force_relative",
     "estimator.model_error.trail_relative", "estimator.model_error.aligning_moment_nm",
     "estimator.fusion.change_drift_sigma", "estimator.fusion.change_threshold_sigma", "estimator.fusion.min_updates",
-    "estimator.fusion.trail_contradiction_sigma"};
+    "estimator.fusion.trail_contradiction_sigma", "steering.toe_in_rad", "steering.compliance_steer_rad_per_n"};
 
 void collect_leaves(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
   for (const auto& [key, node] : t) {
@@ -146,6 +146,9 @@ TEST(Config, ValueErrorsNameTheExpectation) {
   EXPECT_EQ(with([](toml::table& d) { d.insert_or_assign("schema_version", 2); }), "schema_version: expected 1, got 2");
   EXPECT_EQ(with([](toml::table& d) { d["steering"].as_table()->insert("wheel_angle_deg", toml::array{1.0, 2.0}); }),
             "steering.ratio: give either ratio or the table (steering_wheel_angle_deg, wheel_angle_deg), not both");
+  // Toe in degrees where radians belong: caught, not a 5-degree toe.
+  EXPECT_EQ(with([](toml::table& d) { d["steering"].as_table()->insert_or_assign("toe_in_rad", 0.083); }),
+            "steering.toe_in_rad: expected a number in [-0.02, 0.02], got 0.083");
 }
 
 TEST(Config, LeverArmTableAndEffectiveTrailAreRead) {

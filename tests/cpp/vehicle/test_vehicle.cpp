@@ -36,6 +36,21 @@ TEST(Steering, RatioAndTable) {
   EXPECT_THROW(SteeringModel(0.0), std::invalid_argument);
 }
 
+TEST(Steering, ToeAndComplianceSteerEachWheel) {
+  // Left turn, delta 3 deg, 5' toe-in per wheel, 0.15 deg/kN: left (inner) 1200 N, right 1800 N.
+  const WheelAlignment alignment{0.00145, 0.15 * kDeg / 1000.0};
+  const WheelSteerAngles w = wheel_steer_angles(3 * kDeg, alignment, 1200.0, 1800.0);
+  EXPECT_NEAR(w.left, 3 * kDeg - 0.00145 - 0.18 * kDeg, 1e-15);   // toe-in steers the left wheel right
+  EXPECT_NEAR(w.right, 3 * kDeg + 0.00145 - 0.27 * kDeg, 1e-15);  // ... the right one left
+  // Straight ahead without force only the toe remains; an unknown force steers nothing.
+  const WheelSteerAngles straight = wheel_steer_angles(0.0, alignment, NAN, 0.0);
+  EXPECT_DOUBLE_EQ(straight.left, -0.00145);
+  EXPECT_DOUBLE_EQ(straight.right, 0.00145);
+  const WheelSteerAngles none = wheel_steer_angles(0.05, WheelAlignment{}, 1200.0, 1800.0);
+  EXPECT_EQ(none.left, 0.05);
+  EXPECT_EQ(none.right, 0.05);
+}
+
 TEST(Velocity, TransferFromTheSensorToTheCg) {
   // vx = vx_s + r y_s = 20 + 0.5*(-0.85) = 19.575; vy = vy_s - r x_s = 0.1 - 0.5*0.3 = -0.05.
   const auto v = cg_velocity(20.0, 0.1, 0.5, Eigen::Vector2d(0.3, -0.85));

@@ -18,6 +18,7 @@
 #include "tyrefric/tyre/characteristic.hpp"
 #include "tyrefric/tyre/contact_length.hpp"
 #include "tyrefric/vehicle/bicycle_model.hpp"
+#include "tyrefric/vehicle/steering.hpp"
 
 namespace tyrefric::estimator {
 
@@ -25,6 +26,7 @@ struct SteeringConfig {
   double ratio = 0.0;                          // i_s [-]; 0 when the table is used
   std::vector<double> steering_wheel_angles;   // table [rad] (empty: constant ratio)
   std::vector<double> wheel_angles;            // table [rad]
+  vehicle::WheelAlignment alignment;           // toe_in_rad, compliance_steer_rad_per_n (0: delta for both wheels)
 };
 
 // [tyre.characteristic] kind: the thesis' closed-form brush, or a calibrated table

@@ -127,6 +127,7 @@ class FrictionEstimator {
   double slip_front_ = 0.0;  // this sample's alpha_F, for the learner [rad]
   double slip_wheel_[2] = {0.0, 0.0};  // this sample's alpha_fl, alpha_fr [rad]
   double share_[2] = {0.5, 0.5};       // this sample's Fy_i / Fy_F [-]
+  double fy_last_[2] = {0.0, 0.0};     // the last split's Fy_fl, Fy_fr [N]: their compliance steer
   bool trusted_[2] = {false, false};   // each wheel's last fused estimate was valid
   double delta_ = 0.0;       // this sample's wheel steer angle [rad]
 };
