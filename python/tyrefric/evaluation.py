@@ -180,6 +180,65 @@ def evaluate(results: pd.DataFrame, truth: pd.DataFrame, wheels: Sequence[str] =
     return out
 
 
+@dataclass(frozen=True)
+class FrictionInterval:
+    """The friction coefficients a truth tyre cannot rule out for one measured (Fy, Mz, Fz)."""
+
+    lo: float             # smallest consistent mu [-] (nan: none is consistent)
+    hi: float             # largest [-]
+    unbounded: bool       # hi is the highest level tried: the data bound mu from below only
+
+    @property
+    def width(self) -> float:
+        return self.hi - self.lo if np.isfinite(self.lo) else float("nan")
+
+
+def consistent_friction(tyre, side: str, fy: float, mz: float, fz: float, fy_halfwidth: float,
+                        mz_halfwidth: float, *, surface_levels: Optional[np.ndarray] = None,
+                        slip_angles: Optional[np.ndarray] = None) -> FrictionInterval:
+    """Which friction coefficients even an estimator that knows the truth tyre exactly cannot
+    exclude, when the tyre's (Fy, Mz) is known only to within the ellipse
+    ((Fy - fy)/fy_halfwidth)^2 + ((Mz - mz)/mz_halfwidth)^2 <= 1 at load fz: every surface level
+    whose force curve (Fy(alpha), Mz(alpha)) at fz passes through that ellipse (the curve between
+    slip-angle points taken as straight segments), reported as the range of the tyre's own
+    friction coefficient (``mu`` of ``tyre.evaluate``) over those levels. A ceiling on what any
+    estimator working from these two forces can know (docs/method.md 8, "What the forces can
+    tell"). ``tyre``: a simulator truth tyre (``evaluate(alpha, fz, surface_mu, side)``)."""
+    levels = np.arange(0.05, 1.8001, 0.01) if surface_levels is None else np.asarray(surface_levels, float)
+    alpha = np.radians(np.linspace(-16.0, 16.0, 321)) if slip_angles is None else np.asarray(slip_angles, float)
+    if not (fy_halfwidth > 0.0 and mz_halfwidth > 0.0):
+        raise ValueError(f"consistent_friction: half-widths must be > 0, got {fy_halfwidth}, {mz_halfwidth}")
+    aa, ss = np.meshgrid(alpha, levels)
+    out = tyre.evaluate(aa.ravel(), np.full(aa.size, float(fz)), ss.ravel(), side)
+    x = ((np.asarray(out.fy) - fy) / fy_halfwidth).reshape(aa.shape)
+    y = ((np.asarray(out.mz) - mz) / mz_halfwidth).reshape(aa.shape)
+    x0, y0, dx, dy = x[:, :-1], y[:, :-1], np.diff(x, axis=1), np.diff(y, axis=1)
+    along = np.clip(-(x0 * dx + y0 * dy) / np.maximum(dx * dx + dy * dy, 1e-300), 0.0, 1.0)
+    inside = ((x0 + along * dx) ** 2 + (y0 + along * dy) ** 2 <= 1.0).any(axis=1)
+    # Between two neighbouring levels: the ellipse's centre inside a cell of the (level, slip) grid
+    # means a level in between passes through it, so both ends count (the grid never hides a fit).
+    between = np.zeros(levels.size - 1, dtype=bool) if levels.size > 1 else np.zeros(0, dtype=bool)
+    for tri in ((x[:-1, :-1], y[:-1, :-1], x[1:, :-1], y[1:, :-1], x[1:, 1:], y[1:, 1:]),
+                (x[:-1, :-1], y[:-1, :-1], x[1:, 1:], y[1:, 1:], x[:-1, 1:], y[:-1, 1:])):
+        between |= _contains_origin(*tri).any(axis=1)
+    inside[:-1] |= between
+    inside[1:] |= between
+    mu = np.asarray(out.mu).reshape(aa.shape)[:, 0]
+    if not inside.any():
+        return FrictionInterval(float("nan"), float("nan"), False)
+    return FrictionInterval(float(mu[inside].min()), float(mu[inside].max()), bool(inside[-1]))
+
+
+def _contains_origin(ax, ay, bx, by, cx, cy) -> np.ndarray:
+    """Whether (0, 0) lies in each triangle abc (either orientation, edges included); a degenerate
+    triangle contains nothing (its edges are the segment test's)."""
+    d1 = ax * by - ay * bx
+    d2 = bx * cy - by * cx
+    d3 = cx * ay - cy * ax
+    area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    return (area != 0.0) & ~(((d1 < 0) | (d2 < 0) | (d3 < 0)) & ((d1 > 0) | (d2 > 0) | (d3 > 0)))
+
+
 def as_frame(errors: Sequence[WheelErrors], drive: str = "") -> pd.DataFrame:
     rows = []
     for e in errors:
