@@ -217,7 +217,7 @@ def consistent_friction(tyre, side: str, fy: float, mz: float, fz: float, fy_hal
     inside = ((x0 + along * dx) ** 2 + (y0 + along * dy) ** 2 <= 1.0).any(axis=1)
     # Between two neighbouring levels: the ellipse's centre inside a cell of the (level, slip) grid
     # means a level in between passes through it, so both ends count (the grid never hides a fit).
-    between = np.zeros(levels.size - 1, dtype=bool) if levels.size > 1 else np.zeros(0, dtype=bool)
+    between = np.zeros(max(levels.size - 1, 0), dtype=bool)
     for tri in ((x[:-1, :-1], y[:-1, :-1], x[1:, :-1], y[1:, :-1], x[1:, 1:], y[1:, 1:]),
                 (x[:-1, :-1], y[:-1, :-1], x[1:, 1:], y[1:, 1:], x[:-1, 1:], y[:-1, 1:])):
         between |= _contains_origin(*tri).any(axis=1)
