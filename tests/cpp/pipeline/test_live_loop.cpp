@@ -350,11 +350,13 @@ TEST(LiveLoop, NoAllocationInTheLoopOverTheSeam) {
     if (k % 16 == 15) h.now = std::max(h.now + kMs, realtime_ns()), h.step(loop, *reader);
   }
   close(writers[h.bus("can1")]);  // a link lost in the loop
-  for (int k = 0; k < 20; ++k) h.now = std::max(h.now + kMs, realtime_ns()), h.step(loop, *reader);
+  // 40 ticks of at least 1 ms: the grid's count below does not hang on where its 5 ms points fall
+  // (with 20 it came out 4 once in a CI run under ASan), and the inputs stay fresher than 0.1 s.
+  for (int k = 0; k < 40; ++k) h.now = std::max(h.now + kMs, realtime_ns()), h.step(loop, *reader);
   const long during = tyrefric::testing::allocation_count() - before;
   EXPECT_EQ(during, 0) << "heap allocations in the live loop";
   EXPECT_EQ(reader->health(h.bus("can1")).link, can::LinkState::gone);
-  EXPECT_GE(h.last.estimates, 5u);  // about 30 ms of a 200 Hz grid
+  EXPECT_GE(h.last.estimates, 5u);  // about 50 ms of a 200 Hz grid
   EXPECT_FALSE(h.sent.empty()) << "the CANopen master's NMT/SYNC frames";
   for (std::size_t b = 0; b < writers.size(); ++b) {
     if (b != h.bus("can1")) close(writers[b]);
