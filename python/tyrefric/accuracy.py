@@ -37,7 +37,7 @@ import os
 import pathlib
 import time
 from dataclasses import dataclass
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 import pandas as pd
@@ -116,12 +116,125 @@ def truth_tyres(files: Sequence[pathlib.Path], work_dir: pathlib.Path) -> List[T
 STEP_S = 0.002
 
 
-def sim_config_for(tyre_file: pathlib.Path):
-    """The bundled simulation config with ``tyre_file`` as its truth tyre, unscaled."""
+def sim_config_for(tyre_file: pathlib.Path, chain: str = "realistic"):
+    """The bundled simulation config with ``tyre_file`` as its truth tyre, unscaled, its car
+    changed as the sensor-chain variant ``chain`` says (``CHAIN_VARIANTS``; "realistic": as bundled)."""
     from tyrefric.sim.config import load_sim_config
 
+    variant = chain_variant(chain)
     config = load_sim_config().with_truth_tyre(tyre_file)  # the realistic car: toe, compliance, ratio error, ...
-    return dataclasses.replace(config, step_s=STEP_S)
+    return dataclasses.replace(variant.apply(config), step_s=STEP_S)
+
+
+# --- Sensor-chain variants (tyrefric sensor-chain, docs/sensor_chain.md) --------------------
+
+def _chassis(**changes):
+    return lambda c: dataclasses.replace(c, chassis=dataclasses.replace(c.chassis, **changes))
+
+
+def _scaled_chassis(field: str, factor: float):
+    def apply(c):
+        value = getattr(c.chassis, field)
+        value = tuple(factor * v for v in value) if isinstance(value, tuple) else factor * value
+        return dataclasses.replace(c, chassis=dataclasses.replace(c.chassis, **{field: value}))
+    return apply
+
+
+def _biases(factor: float, sensor: Optional[str] = None):
+    """Every sensor's bias (or only ``sensor``'s) multiplied by ``factor``."""
+    def apply(c):
+        sensors = {name: {k: (factor * v if k.startswith("bias") and sensor in (None, name) else v)
+                          for k, v in values.items()} for name, values in c.sensors.items()}
+        return dataclasses.replace(c, sensors=sensors)
+    return apply
+
+
+def _relaxation_off(c):
+    return dataclasses.replace(c, truth_tyre=dataclasses.replace(c.truth_tyre, relaxation="off"))
+
+
+def _worse(c):
+    return _biases(2.0)(_scaled_chassis("steering_ratio_error_fraction", 2.0)(
+        _scaled_chassis("compliance_steer_rad_per_n", 2.0)(c)))
+
+
+def _strain_gauge_car(c):
+    sensors = dict(c.sensors)
+    sensors["tie_rod"] = {**sensors["tie_rod"], "chain": "strain_gauge"}
+    return dataclasses.replace(c, sensors=sensors)
+
+
+def _strain_gauge_estimator(document, sim_config, drive) -> None:
+    document["estimator"]["vertical_load_moment"] = "absolute"  # the chain measures the whole force
+
+
+def _reset_told_estimator(document, sim_config, drive) -> None:
+    """The estimator told the drive's true reset state: the truth tyre's straight-ahead forces on
+    the surface the simulator zeroes the piezo chain on (its default friction), with no sigma."""
+    from tyrefric.sim.run import reset_tyre_forces
+    from tyrefric.sim.scenarios import SCENARIOS
+    from tyrefric.sim.truth_tyre import make_truth_tyre
+    from tyrefric.sim.vehicle import SimulatedCar
+
+    fz, _, fy, mz = reset_tyre_forces(sim_config, make_truth_tyre(sim_config, sim_config.vehicle),
+                                      SimulatedCar.from_config(sim_config.vehicle),
+                                      SCENARIOS[drive].surface.default_mu)
+    est = document["estimator"]
+    est["vertical_load_reset_load_n"] = float(fz)
+    est["vertical_load_reset_lateral_force_n"] = float(fy[0])  # the left tyre's (the right is its mirror)
+    est["vertical_load_reset_aligning_moment_nm"] = float(mz[0])
+    est["vertical_load_reset_moment_std_nm"] = 0.0
+
+
+@dataclass(frozen=True)
+class ChainVariant:
+    name: str
+    description: str
+    apply: Callable  # SimConfig -> SimConfig: the realistic car changed
+    # (estimator TOML document, SimConfig, drive) -> None: what the estimator is told instead, if anything
+    estimator: Optional[Callable] = None
+
+
+#: The realistic car with one of its deviations from what the estimator is told taken away (or
+#: made worse). The estimator configuration is the same in every variant: it is told the nominal
+#: car (toe-in 5' per wheel, compliance steer 0.15 deg/kN, no ratio error or bias), so "toe 0" is a
+#: car off its spec, not a better-known one. One table: the study, its report and its tests iterate it.
+CHAIN_VARIANTS: Tuple[ChainVariant, ...] = (
+    ChainVariant("realistic", "the scorecard's car (docs/accuracy.md): every deviation below", lambda c: c),
+    ChainVariant("ideal", "`SimConfig.ideal_car()`: none of them (no toe, compliance steer, ratio error, "
+                 "relaxation or bias; noise, drift, the piezo reset and the jacking torque stay). The estimator "
+                 "is still told the nominal toe and compliance steer, so this car is also `toe_zero`'s",
+                 lambda c: c.ideal_car(wheel_load_moment=c.chassis.wheel_load_moment)),
+    ChainVariant("toe_zero", "toe-in 0: the alignment tolerance's lower edge (spec 10' +- 10' total)",
+                 _chassis(toe_in_rad=(0.0, 0.0))),
+    ChainVariant("toe_double", "toe-in 10' per wheel: the tolerance's upper edge", _scaled_chassis("toe_in_rad", 2.0)),
+    ChainVariant("no_compliance_steer", "no compliance steer", _chassis(compliance_steer_rad_per_n=0.0)),
+    ChainVariant("no_ratio_error", "the steering ratio exactly as configured (realistic: 3 % above)",
+                 _chassis(steering_ratio_error_fraction=0.0)),
+    ChainVariant("no_relaxation", "no tyre relaxation (the slip angle follows the kinematics at once)",
+                 _relaxation_off),
+    ChainVariant("no_steering_angle_bias", "no steering-angle sensor bias (realistic: 0.3 deg)",
+                 _biases(0.0, "steering_wheel_angle")),
+    ChainVariant("no_ay_bias", "no lateral-acceleration bias (realistic: 0.05 m/s^2)", _biases(0.0, "ay")),
+    ChainVariant("no_yaw_rate_bias", "no yaw-rate bias (realistic: 0.1 deg/s)", _biases(0.0, "yaw_rate")),
+    ChainVariant("no_optical_bias", "no optical velocity bias (realistic: 0.02 m/s)", _biases(0.0, "optical_velocity")),
+    ChainVariant("no_arm_angle_bias", "no control-arm angle bias (realistic: 0.1 deg)", _biases(0.0, "arm_angle")),
+    ChainVariant("errors_doubled", "a worse car: ratio error, compliance steer and every bias twice the realistic",
+                 _worse),
+    ChainVariant("strain_gauge", "a strain-gauge tie-rod chain instead of the piezo (absolute, with its 20 N zero "
+                 "offset: no reset state), the estimator told so (`vertical_load_moment = \"absolute\"`)",
+                 _strain_gauge_car, _strain_gauge_estimator),
+    ChainVariant("reset_told", "the piezo chain as realistic, the estimator told each drive's true reset state "
+                 "(the straight-ahead forces on the surface it was zeroed on) with no sigma: what not knowing "
+                 "that surface costs", lambda c: c, _reset_told_estimator),
+)
+
+
+def chain_variant(name: str) -> ChainVariant:
+    for v in CHAIN_VARIANTS:
+        if v.name == name:
+            return v
+    raise ValueError(f"unknown sensor-chain variant {name!r}; expected one of {', '.join(v.name for v in CHAIN_VARIANTS)}")
 
 
 # --- Configurations -----------------------------------------------------------------------
@@ -185,6 +298,7 @@ class Job:
     seeds: Tuple[int, ...]
     configs: Dict[str, str]
     keep_series: Tuple[int, ...] = ()  # seeds whose per-sample series are returned (figures)
+    chain: Optional[str] = None        # CHAIN_VARIANTS name (None: the realistic car, no "chain" column)
 
 
 def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, object]:
@@ -247,8 +361,18 @@ def run_job(job: Job) -> Tuple[List[Dict[str, object]], Dict[Tuple[str, int, str
     import tyrefric
     from tyrefric.sim.run import simulate
 
-    sim_config = sim_config_for(job.tyre.property_file)
-    estimators = {label: tyrefric.Estimator(tyrefric.load_config(path)) for label, path in job.configs.items()}
+    variant = chain_variant(job.chain or "realistic")
+    sim_config = sim_config_for(job.tyre.property_file, variant.name)
+    paths = {label: pathlib.Path(path) for label, path in job.configs.items()}
+    if variant.estimator is not None:
+        import tomlkit
+
+        for label, path in paths.items():
+            document = tomlkit.parse(path.read_text(encoding="utf-8"))
+            variant.estimator(document, sim_config, job.drive)
+            paths[label] = _write_toml(path.with_name(f"{path.stem}.{variant.name}.{job.drive}.toml"),
+                                       f"# sensor-chain variant {variant.name}, drive {job.drive}\n", document)
+    estimators = {label: tyrefric.Estimator(tyrefric.load_config(path)) for label, path in paths.items()}
     rows: List[Dict[str, object]] = []
     series: Dict[Tuple[str, int, str], pd.DataFrame] = {}
     record = None
@@ -259,8 +383,9 @@ def run_job(job: Job) -> Tuple[List[Dict[str, object]], Dict[Tuple[str, int, str
             est.reset()
             results = est.run(sim.sensors)
             for wheel in evaluation.WHEELS:
+                chain = {} if job.chain is None else {"chain": job.chain}
                 rows.append({"tyre": job.tyre.name, "worn": job.tyre.worn, "drive": job.drive, "seed": seed,
-                             "config": label, **score(results, sim.truth, wheel)})
+                             "config": label, **chain, **score(results, sim.truth, wheel)})
             if seed in job.keep_series:
                 keep = ["t"] + [f"{c}_{w}" for c in ("mu_potential", "mu_potential_std", "mu_used", "flags")
                                 for w in evaluation.WHEELS]
@@ -330,8 +455,10 @@ def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
 def run(tyre_files: Sequence[pathlib.Path], work_dir: pathlib.Path, *, drives: Optional[Sequence[str]] = None,
         seeds: Sequence[int] = SEEDS, configs: Sequence[str] = CONFIGS, workers: Optional[int] = None,
         series_drives: Sequence[str] = ("change_low_to_high", "mu_split_low_left"),
-        progress=None) -> Scorecard:
-    """Run the matrix; ``work_dir`` receives the worn tyres and the configurations."""
+        chains: Optional[Sequence[str]] = None, worn: bool = True, progress=None) -> Scorecard:
+    """Run the matrix; ``work_dir`` receives the worn tyres and the configurations. ``chains``
+    (names of ``CHAIN_VARIANTS``) repeats it for each variant of the car, with a "chain" column;
+    ``worn=False`` leaves the worn tyres out."""
     start = time.monotonic()
     drives = tuple(drives) if drives is not None else all_drives()
     from tyrefric.sim.scenarios import SCENARIOS
@@ -342,14 +469,17 @@ def run(tyre_files: Sequence[pathlib.Path], work_dir: pathlib.Path, *, drives: O
     bad = [c for c in configs if c not in CONFIGS]
     if bad:
         raise ValueError(f"unknown configuration(s) {', '.join(bad)}; expected some of {', '.join(CONFIGS)}")
-    tyres = truth_tyres(tyre_files, work_dir / "tyres")
+    for chain in chains or ():
+        chain_variant(chain)  # an unknown name is refused before any work
+    tyres = [t for t in truth_tyres(tyre_files, work_dir / "tyres") if worn or not t.worn]
     config_paths: Dict[pathlib.Path, Dict[str, str]] = {}
     for tyre in tyres:
         if tyre.calibration_file not in config_paths:
             paths = estimator_configs(tyre.calibration_file, work_dir / "configs" / tyre.calibration_file.stem)
             config_paths[tyre.calibration_file] = {k: str(v) for k, v in paths.items() if k in configs}
     jobs = [Job(t, d, tuple(seeds), config_paths[t.calibration_file],
-                keep_series=(seeds[0],) if d in series_drives else ()) for t in tyres for d in drives]
+                keep_series=(seeds[0],) if d in series_drives and chain is None else (), chain=chain)
+            for chain in (tuple(chains) if chains else (None,)) for t in tyres for d in drives]
     workers = workers or max(1, min(len(jobs), os.cpu_count() or 1))
     rows: List[Dict[str, object]] = []
     series: Dict[Tuple[str, str, int, str], pd.DataFrame] = {}
@@ -546,3 +676,75 @@ def digest(card: Scorecard) -> str:
     """A short hash of the metric rows (two runs of the same matrix must agree)."""
     text = card.rows.to_csv(index=False, float_format="%.6g")
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+# --- The sensor-chain study ---------------------------------------------------------------
+
+#: The study's estimator configuration and seeds: the user's normal workflow (a table calibrated
+#: on the tyre's own .tir), one seed (the variants differ far more than the seeds do).
+CHAIN_CONFIG = "calibrated"
+CHAIN_SEEDS = (1,)
+_CHAIN_COLUMNS = ("coverage", "median_of_medians", "worst_p95", "worst_valid_error", "worst_valid_error_any_u",
+                  "confidently_wrong", "within_2sigma", "worst_lower_excess", "lr_inconsistent_homog",
+                  "valid_samples")
+
+
+def chain_summary(rows: pd.DataFrame) -> pd.DataFrame:
+    """One line per sensor-chain variant (in ``CHAIN_VARIANTS`` order), with its coverage less the
+    realistic car's (``coverage_change``; NaN when the realistic car was not run)."""
+    order = [v.name for v in CHAIN_VARIANTS if v.name in set(rows["chain"])]
+    out = summarise(rows, ["chain"]).set_index("chain").loc[order].reset_index()
+    base = out.loc[out["chain"] == "realistic", "coverage"]
+    out.insert(2, "coverage_change", out["coverage"] - (float(base.iloc[0]) if len(base) else float("nan")))
+    return out[["chain", "coverage", "coverage_change", *_CHAIN_COLUMNS[1:]]]
+
+
+def chain_report(card: Scorecard, command: str) -> str:
+    variants = [v for v in CHAIN_VARIANTS if v.name in set(card.rows["chain"])]
+    described = "\n".join(f"- `{v.name}`: {v.description}" for v in variants)
+    names = [v.name for v in variants]
+    per_tyre = card.rows[card.rows["samples"] > 0].pivot_table(index="chain", columns="tyre", values="coverage",
+                                                                aggfunc="mean")
+    per_tyre = per_tyre.reindex(names).reset_index()
+    per_tyre.columns.name = None
+    worst = card.rows[card.rows["valid_samples"] > 0].sort_values("max_abs_error", ascending=False)
+    worst = worst.drop_duplicates("chain").set_index("chain").reindex(names).dropna(how="all").reset_index()
+    worst = worst[["chain", "tyre", "drive", "wheel", "coverage", "median_abs_error", "max_abs_error"]]
+    return f"""# Sensor chain: what each of the car's deviations costs the estimate
+
+Generated by `{command}` (do not edit by hand: rerun it; fixed seeds, so a rerun gives the same numbers).
+
+The scorecard's matrix (docs/accuracy.md: the same drives, metrics and validity, samples after
+{SKIP_S:g} s with true u >= {MIN_UTILISATION:g}) on the unworn truth tyres, with the `{CHAIN_CONFIG}`
+configuration (a table from the tyre's own `.tir`), seeds {", ".join(map(str, card.seeds))}, and the
+simulated car changed one deviation at a time. The estimator's configuration is the same in every
+line but the last two: it is told the nominal car (toe-in 5' per wheel, compliance steer 0.15 deg/kN,
+the steering ratio and the sensors without bias), so `toe_zero` is a car off its spec, not a
+better-known one; the jacking torque (the wheel load's moment about the steering axis) is physics and
+stays in every line. Variants (`tyrefric.accuracy.CHAIN_VARIANTS`):
+
+{described}
+
+## Summary per variant
+
+{markdown_table(chain_summary(card.rows))}
+
+## Coverage per truth tyre
+
+{markdown_table(per_tyre)}
+
+## The worst valid error of each variant
+
+{markdown_table(worst)}
+"""
+
+
+def write_chain_outputs(card: Scorecard, markdown: pathlib.Path, csv: pathlib.Path,
+                        command: str) -> List[pathlib.Path]:
+    """docs/sensor_chain.md and its CSV, each written whole (temporary file + rename)."""
+    for path, text in ((markdown, chain_report(card, command)),
+                       (csv, card.rows.to_csv(index=False, float_format="%.6g"))):
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    return [markdown, csv]

@@ -168,6 +168,40 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sensor_chain(args: argparse.Namespace) -> int:
+    import tempfile
+
+    from tyrefric import accuracy
+    from tyrefric.progress import ProgressBar
+
+    given = [_files.input_file(t, "--tyres") for t in args.tyres] if args.tyres else []
+
+    def outputs(inputs):
+        # Regenerated in place (docs/sensor_chain.md), like the scorecard.
+        md = _files.output_file(args.output, "-o", inputs, overwrite=True)
+        return md, _files.output_file(args.csv if args.csv else md.with_suffix(".csv"), "--csv", inputs, overwrite=True)
+
+    outputs([("--tyres", t) for t in given])
+    tyres = given or sorted(accuracy.default_tyre_dir().glob("*.tir"))
+    markdown, csv = outputs([("--tyres", t) for t in tyres])
+    if not tyres:
+        raise ValueError("no truth tyres (.tir) given or found")
+    variants = tuple(args.variants) if args.variants else tuple(v.name for v in accuracy.CHAIN_VARIANTS)
+    seeds = tuple(args.seeds) if args.seeds else accuracy.CHAIN_SEEDS
+    command = "tyrefric sensor-chain" + ("" if not args.argv_text else " " + args.argv_text)
+    with tempfile.TemporaryDirectory(prefix="tyrefric-sensor-chain-") as work:
+        with ProgressBar("sensor-chain") as bar:
+            card = accuracy.run(tyres, pathlib.Path(work), drives=args.drives, seeds=seeds, workers=args.workers,
+                                configs=(accuracy.CHAIN_CONFIG,), chains=variants, worn=False, progress=bar)
+        paths = accuracy.write_chain_outputs(card, markdown, csv, command)
+    print(accuracy.markdown_table(accuracy.chain_summary(card.rows)))
+    print(f"{len(card.rows)} rows from {len(card.tyres)} truth tyres x {len(card.drives)} drives x {len(variants)} "
+          f"variants in {card.seconds:.0f} s")
+    for path in paths:
+        print(f"wrote {path}")
+    return 0
+
+
 def _cmd_figures(args: argparse.Namespace) -> int:
     from tyrefric import plots
 
@@ -400,6 +434,22 @@ def build_parser() -> argparse.ArgumentParser:
     acc.add_argument("--workers", type=int, help="processes (default: one per core)")
     acc.set_defaults(func=_cmd_accuracy, argv_text="")
 
+    from tyrefric.accuracy import CHAIN_VARIANTS
+    chain = sub.add_parser("sensor-chain", help="the scorecard with the simulated car changed one deviation at a time",
+                           description="Run the scorecard's drives on the unworn truth tyres with the calibrated "
+                           "configuration, once per variant of the car (no toe, no ratio error, no bias, ...), and "
+                           "write a Markdown report and its CSV.")
+    chain.add_argument("-o", "--output", default="docs/sensor_chain.md",
+                       help="Markdown report (default docs/sensor_chain.md)")
+    chain.add_argument("--csv", help="CSV of every metric row (default: the report's name with .csv)")
+    chain.add_argument("--tyres", nargs="+", metavar="FILE.tir", help="truth tyres (default: tests/data/tyres/*.tir)")
+    chain.add_argument("--drives", nargs="+", choices=sorted(SCENARIOS), help="subset of the drives (default: all)")
+    chain.add_argument("--variants", nargs="+", choices=[v.name for v in CHAIN_VARIANTS],
+                       help="subset of the variants (default: all)")
+    chain.add_argument("--seeds", nargs="+", type=int, help="noise seeds (default 1)")
+    chain.add_argument("--workers", type=int, help="processes (default: one per core)")
+    chain.set_defaults(func=_cmd_sensor_chain, argv_text="")
+
     figures = sub.add_parser("figures", help="figures of the thesis")
     figures.add_argument("which", choices=("brush",), help="brush: Figs. 68-74 from the brush model")
     figures.add_argument("-o", "--output", default="tyrefric-figures", help="output folder")
@@ -433,7 +483,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
-    if args.command == "accuracy":
+    if args.command in ("accuracy", "sensor-chain"):
         args.argv_text = shlex.join(argv[1:])
     name = f"tyrefric {args.command}" + (f" {args.workflow}" if args.command == "calibrate" else "")
     try:

@@ -243,6 +243,16 @@ def _cases():
         ("accuracy-o-directory", lambda w: [A, "-o", f"{w}/a_dir"], ["-o", "a_dir", "directory"]),
         ("accuracy-unknown-drive", lambda w: [A, "-o", f"{w}/acc.md", "--drives", "moon"], ["--drives", "moon"]),
     ]
+    # --- sensor-chain: the same checks, and its own variant names
+    C = "sensor-chain"
+    cases += [
+        ("sensor-chain-tyres-missing", lambda w: [C, "--tyres", f"{w}/nope.tir", "-o", f"{w}/sc.md"],
+         ["--tyres", "nope.tir", "no such file"]),
+        ("sensor-chain-o-missing-dir", lambda w: [C, "-o", f"{w}/nowhere/sc.md"], ["-o", "nowhere", "does not exist"]),
+        ("sensor-chain-o-directory", lambda w: [C, "-o", f"{w}/a_dir"], ["-o", "a_dir", "directory"]),
+        ("sensor-chain-unknown-variant", lambda w: [C, "-o", f"{w}/sc.md", "--variants", "moon"],
+         ["--variants", "moon"]),
+    ]
     return cases
 
 

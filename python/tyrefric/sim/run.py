@@ -230,17 +230,30 @@ def truth_signals(rec: Dict[str, np.ndarray], tyre, corners: Dict[str, CornerMod
     return out
 
 
-def reset_baseline(config: SimConfig, tyre, corners: Dict[str, CornerModel], params: SimulatedCar,
-                   mu: float) -> Tuple[float, float]:
-    """True tie-rod force of each side at the piezo chain's reset: driving straight at the static
-    load, the wheels at their toe (slip angle = wheel steer angle), compliance settled."""
+def reset_tyre_forces(config: SimConfig, tyre, params: SimulatedCar, mu: float):
+    """The front tyres at the piezo chain's reset: driving straight at the static load on friction
+    ``mu``, the wheels at their toe (slip angle = wheel steer angle), compliance settled. Returns
+    (static load [N], steer [rad], Fy [N], Mz [N m]), the last three per wheel (fl, fr, rl, rr)."""
     fz_static = params.mass * GRAVITY * params.cg_to_rear / (2 * params.wheelbase)
     fz = np.array([fz_static, fz_static, 1.0, 1.0])
     steer_model = WheelSteer(config.chassis.toe_in_rad, config.chassis.compliance_steer_rad_per_n)
     fy = np.zeros(4)
-    for _ in range(5):  # the fixed point of steer <- compliance(Fy(steer)), contracting fast
+    for _ in range(60):  # the fixed point of steer <- compliance(Fy(steer)): contracting by c dFy/dalpha (0.2)
         steer = steer_model.angles(0.0, fy)
-        fy, mz = tyre.forces(steer, fz, np.full(4, mu))
+        fy_next, mz = tyre.forces(steer, fz, np.full(4, mu))
+        converged = np.max(np.abs(fy_next - fy)) <= 1e-9 * max(1.0, float(np.max(np.abs(fy_next))))
+        fy = fy_next
+        if converged:
+            break
+    steer = steer_model.angles(0.0, fy)
+    fy, mz = tyre.forces(steer, fz, np.full(4, mu))
+    return fz_static, steer, fy, mz
+
+
+def reset_baseline(config: SimConfig, tyre, corners: Dict[str, CornerModel], params: SimulatedCar,
+                   mu: float) -> Tuple[float, float]:
+    """True tie-rod force of each side at the piezo chain's reset (``reset_tyre_forces``)."""
+    fz_static, steer, fy, mz = reset_tyre_forces(config, tyre, params, mu)
     phi = arm_angle_from_wheel_load(config.vehicle, np.array([fz_static]))
     load_moment = 1.0 if config.chassis.wheel_load_moment else 0.0
     fx = -config.resistance.rolling_resistance_coefficient * fz_static
