@@ -355,6 +355,7 @@ py::dict config_dict(const EstimatorConfig& c) {
       py::dict e;
       e["load"] = k.load, e["mu"] = k.mu, e["fy_sign"] = k.fy_sign;
       e["utilisation"] = k.utilisation, e["apparent_trail"] = k.apparent_trail;
+      if (!k.slip_angle.empty()) e["slip_angle"] = k.slip_angle;
       curves.append(e);
     }
     ch["curves"] = curves;

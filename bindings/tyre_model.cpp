@@ -79,15 +79,18 @@ void bind_magic_formula(py::module_& m) {
 
 void bind_characteristic(py::module_& m) {
   py::class_<tyre::CharacteristicCurve>(m, "CharacteristicCurve")
-      .def(py::init([](double load, double mu, int fy_sign, std::vector<double> u, std::vector<double> t) {
-             return tyre::CharacteristicCurve{load, mu, fy_sign, std::move(u), std::move(t)};
+      .def(py::init([](double load, double mu, int fy_sign, std::vector<double> u, std::vector<double> t,
+                       std::vector<double> alpha) {
+             return tyre::CharacteristicCurve{load, mu, fy_sign, std::move(u), std::move(t), std::move(alpha)};
            }),
-           py::arg("load"), py::arg("mu"), py::arg("fy_sign"), py::arg("utilisation"), py::arg("apparent_trail"))
+           py::arg("load"), py::arg("mu"), py::arg("fy_sign"), py::arg("utilisation"), py::arg("apparent_trail"),
+           py::arg("slip_angle") = std::vector<double>{})
       .def_readonly("load", &tyre::CharacteristicCurve::load)
       .def_readonly("mu", &tyre::CharacteristicCurve::mu)
       .def_readonly("fy_sign", &tyre::CharacteristicCurve::fy_sign)
       .def_readonly("utilisation", &tyre::CharacteristicCurve::utilisation)
-      .def_readonly("apparent_trail", &tyre::CharacteristicCurve::apparent_trail);
+      .def_readonly("apparent_trail", &tyre::CharacteristicCurve::apparent_trail)
+      .def_readonly("slip_angle", &tyre::CharacteristicCurve::slip_angle);
   py::class_<tyre::TyreCharacteristic>(m, "TyreCharacteristic")
       .def_static("brush", &tyre::TyreCharacteristic::brush)
       .def_static("table",
@@ -104,6 +107,16 @@ void bind_characteristic(py::module_& m) {
         return c.kind() == tyre::TyreCharacteristic::Kind::brush ? "brush" : "table";
       })
       .def("max_mu_points", &tyre::TyreCharacteristic::max_mu_points)
+      .def_property_readonly("has_force_curve", &tyre::TyreCharacteristic::has_force_curve)
+      .def("lateral_force_batch",
+           [](const tyre::TyreCharacteristic& c, RowsIn alpha, RowsIn fz, RowsIn mu) {
+             require_same_length({{"slip_angle", alpha.size()}, {"fz", fz.size()}, {"mu", mu.size()}});
+             VectorXd out(alpha.size());
+             py::gil_scoped_release release;
+             for (Index i = 0; i < alpha.size(); ++i) out[i] = c.lateral_force(alpha[i], fz[i], mu[i]);
+             return out;
+           },
+           py::arg("slip_angle"), py::arg("fz"), py::arg("mu"))
       .def("invert_batch", &characteristic_invert, py::arg("fy"), py::arg("mz"), py::arg("fz"), py::arg("a"),
            py::arg("fx"), py::arg("sigma_fy"), py::arg("sigma_mz"), py::arg("sigma_fz"), py::arg("sigma_a"),
            py::arg("adhesion_min"), py::arg("adhesion_max"), py::arg("min_lateral_force"))

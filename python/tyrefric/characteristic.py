@@ -30,11 +30,13 @@ class Curve:
     fy_sign: int
     utilisation: np.ndarray  # strictly increasing [-]
     apparent_trail: np.ndarray  # [m]
+    slip_angle: Optional[np.ndarray] = None  # |alpha| at those u, strictly increasing [rad]: the force curve
 
     def to_core(self) -> "_ch.CharacteristicCurve":
+        alpha = [] if self.slip_angle is None else np.asarray(self.slip_angle, dtype=float).tolist()
         return _ch.CharacteristicCurve(float(self.load), float(self.mu), int(self.fy_sign),
                                        np.asarray(self.utilisation, dtype=float).tolist(),
-                                       np.asarray(self.apparent_trail, dtype=float).tolist())
+                                       np.asarray(self.apparent_trail, dtype=float).tolist(), alpha)
 
 
 class Characteristic:
@@ -72,6 +74,17 @@ class Characteristic:
         """T(u; Fz, mu) of a table (0 outside its monotonic branch; 0 for the brush)."""
         shape, x = broadcast_named(utilisation=utilisation, fz=fz, mu=mu)
         values = self._core.apparent_trail_batch(x["utilisation"], x["fz"], x["mu"], int(fy_sign))
+        return reshape_all({"v": values}, shape)["v"]
+
+    @property
+    def has_force_curve(self) -> bool:
+        """True for a table whose curves carry slip angles (its force curve Fy(alpha))."""
+        return bool(self._core.has_force_curve)
+
+    def lateral_force(self, slip_angle, fz, mu):
+        """Fy(alpha; Fz, mu) [N] from a table's force curve, signed like alpha (0 without one)."""
+        shape, x = broadcast_named(slip_angle=slip_angle, fz=fz, mu=mu)
+        values = self._core.lateral_force_batch(x["slip_angle"], x["fz"], x["mu"])
         return reshape_all({"v": values}, shape)["v"]
 
     def observable_utilisation(self, fz: float, mu: float, fy_sign: int = 1) -> Tuple[float, float]:

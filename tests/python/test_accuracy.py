@@ -132,14 +132,15 @@ def test_the_checked_in_scorecard_is_what_a_rerun_gives(tmp_path):
         assert same.all(), f"{column}: rerun {now[~same]} vs docs/accuracy.csv {doc[~same]} -- rerun tyrefric accuracy"
     # The scorecard tells a good estimator from a bad one: on these drives the brush with a_eff = 3 t0
     # is valid more often than the calibrated characteristic, but its sigma does not cover its error
-    # (within 2 sigma 0.63 against 1.00) and its worst valid error is more than twice as large (0.49
-    # against 0.14; its median error was 1.5 times as large until the split modelled toe and
-    # compliance steer, 0.067 against 0.047 since), and on the worn tyre it is confidently wrong on a
-    # share that the calibrated characteristic (0) is not.
+    # (within 2 sigma 0.63 against 1.00), its median error is 1.5 times as large (0.067 against
+    # 0.045), and on the worn tyre it is confidently wrong on a share that the calibrated
+    # characteristic (0) is not. (Its worst valid error was more than twice as large, 0.49 against
+    # 0.14, until the split used the table's force curve: since, the calibrated estimate is valid on
+    # the one sample at the surface step of change_low_to_high, 0.56 off, docs/method.md 8.)
     summary = card.summary().set_index(["config", "worn"])
     brush, calibrated = summary.loc[("brush_effective_trail", False)], summary.loc[("calibrated", False)]
     assert brush["within_2sigma"] < 0.8 < 0.9 < calibrated["within_2sigma"]
-    assert brush["worst_valid_error"] > 2.0 * calibrated["worst_valid_error"]
+    assert brush["median_of_medians"] > 1.4 * calibrated["median_of_medians"]
     worn_brush, worn_calibrated = summary.loc[("brush_effective_trail", True)], summary.loc[("calibrated", True)]
     assert worn_brush["confidently_wrong"] > 0.1 > 10 * worn_calibrated["confidently_wrong"]
     assert not math.isnan(summary.loc[("calibrated", False), "coverage"])

@@ -22,13 +22,30 @@ from tyrefric.sim.run import simulate
 DURATIONS = {"steady_high_mu": 4.0, "steady_low_mu": 4.0, "mu_split": 4.0, "ramp_high_to_low": 9.5}
 
 
+def _calibrated_for_the_ideal_car(config, out_dir):
+    """The user's calibration workflow (the demo's: the table with its force curve, the cornering
+    stiffness and the piezo reset state) with the estimator told the car it drives: no toe-in or
+    compliance steer."""
+    from tyrefric import config as tc
+    from tyrefric.sim.demo import calibrated_config
+
+    document = tc.read_document(config.vehicle_config_path)
+    document["steering"]["toe_in_rad"] = 0.0
+    document["steering"]["compliance_steer_rad_per_n"] = 0.0
+    base = out_dir / "ideal_car.toml"
+    base.write_text(tc.to_toml(document))
+    return calibrated_config(config, base, out_dir / "ideal_car_calibrated.toml")
+
+
 @pytest.fixture(scope="module")
 def closed_loop(tmp_path_factory):
     """MF truth; the demo's estimator configurations (thesis footprint a, a_eff = 3 t0, calibrated table).
     The ideal car (no toe, compliance, ratio error, relaxation or biases; the wheel-load moment,
     mirrored tyres and the piezo chain stay): these tests check the chain, not the car's realism."""
     config = load_sim_config().ideal_car()
-    configs = estimator_configs(config, tmp_path_factory.mktemp("cfg"))
+    out_dir = tmp_path_factory.mktemp("cfg")
+    configs = estimator_configs(config, out_dir)
+    configs["calibrated_table"] = _calibrated_for_the_ideal_car(config, out_dir)
     out = {}
     for name, duration in DURATIONS.items():
         sim = simulate(name, config, duration_s=duration)
@@ -257,9 +274,15 @@ CALIBRATED_BOUNDS = {
 # +0.03; high mu fr never valid; low mu fl 54 % at -0.02, fr 99 % at +0.02; mu_split fr 99 % at +0.06.
 # With toe and compliance steer in the split: low mu fl 40 % at -0.02 (the inner wheel's force
 # no longer overestimated).
+# With the table calibrated by the user's workflow for the car driven (its force curve in the
+# split, the reset state, toe and compliance 0 told; _calibrated_for_the_ideal_car): high mu both
+# wheels never valid; low mu fl 32 % at +0.02, fr 96 % at -0.01; mu_split fr 96 % at +0.02; ramp fl
+# 10 % at +0.05, fr 12 % at -0.01. (With the demo's table alone, which keeps the bundled car's toe
+# and no reset state, the high-mu outer wheel read 0.34 low on 17 % of the drive once the force
+# curve tightened its sigma: the configuration, not the car, was wrong.)
 CALIBRATED_COVERAGE = {("steady_high_mu", "fl"): None, ("mu_split", "fl"): None,
-                       ("ramp_high_to_low", "fr"): 0.12, ("ramp_high_to_low", "fl"): None,
-                       ("steady_high_mu", "fr"): None, ("steady_low_mu", "fl"): 0.3}
+                       ("ramp_high_to_low", "fr"): 0.08, ("ramp_high_to_low", "fl"): 0.07,
+                       ("steady_high_mu", "fr"): None, ("steady_low_mu", "fl"): 0.2}
 CONSISTENT_INPUTS = {("steady_low_mu", "fr"), ("mu_split", "fr")}
 
 
@@ -314,3 +337,34 @@ def test_calibrated_fused_potential_within_the_stated_tolerance_per_drive(closed
                 brush = _errors(sim, results[label])[wheel]
                 assert abs(e.bias) < abs(brush.bias) + 0.01, \
                     f"{name} {wheel}: calibrated {e.bias:+.3f}, {label} {brush.bias:+.3f}"
+
+
+def test_the_tables_force_curve_shares_the_axle_force_closer_than_the_brush_law(tmp_path):
+    """On the mu 1.0 circle the split's mu (the wheel's valid estimate, else the prior 1.0) is
+    right, so what differs is the force law's shape. The calibrated table's own force curve
+    (slip_angle_rad) shares the bicycle model's axle force closer to the truth's per-wheel Fy
+    than the brush law with C(Fz) on the same table without slip angles (docs/method.md 2).
+    Measured (seed 1, the realistic car, 205/60 R15, 6 s): RMS 33 / 43 N against 74 / 78 N."""
+    import tomlkit
+
+    import tyrefric
+    from tyrefric import accuracy
+
+    tyre = accuracy.default_tyre_dir() / "pacejka2006_205_60R15.tir"
+    with_curve = accuracy.estimator_configs(tyre, tmp_path)["calibrated"]
+    document = tomlkit.parse(with_curve.read_text(encoding="utf-8"))
+    for curve in document["tyre"]["characteristic"]["curve"]:
+        del curve["slip_angle_rad"]
+    brush_law = tmp_path / "without_slip_angles.toml"
+    brush_law.write_text(tomlkit.dumps(document), encoding="utf-8")
+    sim = simulate("circle_mu10_ccw", accuracy.sim_config_for(tyre), seed=1, frames=False, duration_s=6.0)
+    rms = {}
+    for label, path in (("force_curve", with_curve), ("brush_law", brush_law)):
+        results = tyrefric.Estimator(tyrefric.load_config(path)).run(sim.sensors)
+        t = results["t"].to_numpy()
+        after = t >= 2.0
+        rms[label] = [float(np.sqrt(np.mean((results[f"fy_{w}"].to_numpy()[after]
+                                              - evaluation.truth_at(sim.truth, t, "fy", w)[after]) ** 2)))
+                      for w in evaluation.WHEELS]
+    for w, (curve, law) in enumerate(zip(rms["force_curve"], rms["brush_law"])):
+        assert curve < 0.7 * law, (evaluation.WHEELS[w], rms)

@@ -111,6 +111,41 @@ def test_characteristic_cli_writes_a_table_that_loads(tmp_path):
     assert tomllib.loads(out.read_text())["vehicle"] == tomllib.loads(CONFIG.read_text())["vehicle"]
 
 
+def test_the_calibrated_force_curve_is_the_magic_formulas_up_to_its_peak(tmp_path):
+    """The table's Fy(alpha; Fz, mu) (the slip-angle split's force law, docs/characteristic.md),
+    written by the CLI and read back by the estimator's loader, against the property file itself at
+    slip angles, loads and friction levels off the table's grid: within 2 % of mu Fz up to the
+    force peak (where the table ends), at friction levels between its curves and beyond them."""
+    out = tmp_path / "out.toml"
+    assert _run(char_workflow.register, ["characteristic", str(mf.DEFAULT_PROPERTY_FILE), "--config", str(CONFIG),
+                                         "-o", str(out), "--loads", "1900,3000,4000,5000,6000,7000"]) == 0
+    curves = tomllib.loads(out.read_text())["tyre"]["characteristic"]["curve"]
+    assert all(len(c["slip_angle_rad"]) == len(c["utilisation"]) for c in curves)
+    table = char_workflow.from_config(out)
+    assert table.has_force_curve
+    tyre = mf.load()
+    compared = 0
+    for side in ("left", "right"):
+        mounted = tyre.mounted_on(side)
+        for fz in (2500.0, 4490.0, 6500.0):
+            for scaling in (0.35, 0.5, 0.8, 1.0, 1.15):
+                mu = float(mounted.friction_coefficient(fz, scaling))
+                grid = np.radians(np.linspace(0.05, 15.0, 600))
+                peak = grid[int(np.argmax(np.abs(mounted.evaluate(grid, fz, scaling).fy)))]
+                for sign in (1.0, -1.0):
+                    alpha = sign * np.radians(np.array([0.13, 0.4, 0.7, 1.1, 1.7, 2.3, 3.1, 4.4, 6.0]))
+                    alpha = alpha[np.abs(alpha) <= peak]
+                    expected = mounted.evaluate(alpha, fz, scaling).fy
+                    # The table is the left tyre's; the right one reads it mirrored, as the estimator does.
+                    got = table.lateral_force(alpha, fz, mu) if side == "left" else -table.lateral_force(-alpha, fz, mu)
+                    assert np.all(np.sign(got) == sign)
+                    np.testing.assert_allclose(got, expected, atol=0.02 * mu * fz,
+                                               err_msg=f"{side} Fz {fz} scaling {scaling}")
+                    compared += alpha.size
+    assert compared > 300
+    assert not char_workflow.from_config(CONFIG).has_force_curve  # the brush default has none
+
+
 def test_characteristic_from_the_bundled_mf_record():
     bench = mf.DEFAULT_PROPERTY_FILE.parent / "bench"
     result = char_workflow.calibrate_source(bench / "tyre_mf_sweeps.csv")

@@ -145,6 +145,13 @@ CharacteristicKind read_characteristic(TableReader c, TyreConfig& t) {
       curve.fail("apparent_trail_m", "expected " + std::to_string(k.utilisation.size()) +
                                          " numbers (as utilisation), got " + std::to_string(k.apparent_trail.size()));
     }
+    if (curve.has("slip_angle_rad")) {  // optional: the force curve Fy(alpha) (docs/characteristic.md)
+      k.slip_angle = curve.strictly_increasing("slip_angle_rad", 4);
+      if (k.slip_angle.size() != k.utilisation.size()) {
+        curve.fail("slip_angle_rad", "expected " + std::to_string(k.utilisation.size()) +
+                                         " numbers (as utilisation), got " + std::to_string(k.slip_angle.size()));
+      }
+    }
     curve.finish();
     data.curves.push_back(std::move(k));
   }

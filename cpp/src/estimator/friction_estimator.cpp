@@ -218,9 +218,9 @@ FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
   slip_wheel_[1] = wheel_slip.valid ? wheel_slip.right : 0.0;
   vehicle::WheelLateralForces fy = vehicle::split_by_load(axle.front, fz[0], fz[1]);
   share_[0] = (fz[0] > 0.0 && fz[1] > 0.0) ? fz[0] / (fz[0] + fz[1]) : 0.5;
+  const tyre::TyreCharacteristic& force_law = inversion_.characteristic();
   if (tuning.lateral_force_split == LateralForceSplitMode::slip_angle && wheel_slip.valid &&
-      config_.tyre.cornering_stiffness) {
-    const tyre::LoadCurve& c = *config_.tyre.cornering_stiffness;
+      (force_law.has_force_curve() || config_.tyre.cornering_stiffness)) {
     vehicle::WheelForceModelInput in[2];
     for (std::size_t i = 0; i < 2; ++i) {
       in[i].slip_angle = slip_wheel_[i];
@@ -230,9 +230,20 @@ FrictionState FrictionEstimator::step(const SensorSample& s) noexcept {
       // into its own share would let a low estimate lower its force and so itself (a loop that drifts).
       const double mu_own = std::fmin(std::fmax(wheels_[i].fusion.mean(), 0.1), tuning.mu_max);
       in[i].mu = trusted_[i] ? mu_own : tuning.fusion.initial_mu;
-      in[i].cornering_stiffness = tyrefric::detail::interpolate(c.fz, c.values, fz[i]).value;
+      if (config_.tyre.cornering_stiffness) {
+        const tyre::LoadCurve& c = *config_.tyre.cornering_stiffness;
+        in[i].cornering_stiffness = tyrefric::detail::interpolate(c.fz, c.values, fz[i]).value;
+      }
     }
-    const vehicle::LateralForceSplit split = vehicle::split_by_slip_angle(axle.front, in[0], in[1]);
+    // The table's own force curve where it has one (the tyre's Fy(alpha) shape near saturation),
+    // else the brush force law with C(Fz) (docs/method.md 2). The table is the left tyre's; the
+    // right one is its mirror image, F_right(alpha) = -F_left(-alpha) (as in the inversion below).
+    const vehicle::LateralForceSplit split =
+        force_law.has_force_curve()
+            ? vehicle::split_by_predicted_forces(axle.front, force_law.lateral_force(in[0].slip_angle, in[0].fz, in[0].mu),
+                                                 -force_law.lateral_force(-in[1].slip_angle, in[1].fz, in[1].mu),
+                                                 in[0].mu * in[0].fz, in[1].mu * in[1].fz, in[0].fz, in[1].fz)
+            : vehicle::split_by_slip_angle(axle.front, in[0], in[1]);
     fy = split.forces;
     share_[0] = split.left_share;
   }

@@ -69,11 +69,34 @@ TyreCharacteristic TyreCharacteristic::table(const CharacteristicTableData& data
                                     " (" + num(in.utilisation[k - 1]) + " then " + num(u) + ")");
       }
     }
+    if (i > 0 && in.slip_angle.empty() != data.curves[0].slip_angle.empty()) {
+      throw std::invalid_argument(label + ": slip_angle " + std::string(in.slip_angle.empty() ? "missing" : "given") +
+                                  ", but curve 0 " + (in.slip_angle.empty() ? "has one" : "has none") +
+                                  "; expected slip angles on every curve or on none");
+    }
+    if (!in.slip_angle.empty()) {
+      if (in.slip_angle.size() != n) {
+        throw std::invalid_argument(label + ": slip_angle has " + std::to_string(in.slip_angle.size()) +
+                                    " points but utilisation has " + std::to_string(n));
+      }
+      for (std::size_t k = 0; k < n; ++k) {
+        const double a = in.slip_angle[k];
+        if (!(finite(a) && a > 0.0 && a < 1.5)) {
+          throw std::invalid_argument(label + ": slip_angle[" + std::to_string(k) + "] = " + num(a) +
+                                      ": expected 0 < |alpha| < 1.5 rad");
+        }
+        if (k > 0 && !(a > in.slip_angle[k - 1])) {
+          throw std::invalid_argument(label + ": slip_angle is not strictly increasing at point " +
+                                      std::to_string(k) + " (" + num(in.slip_angle[k - 1]) + " then " + num(a) + ")");
+        }
+      }
+    }
     Curve c;
     c.load = in.load;
     c.mu = in.mu;
     c.u = in.utilisation;
     c.t = in.apparent_trail;
+    c.alpha = in.slip_angle;
     // The monotonic branch: the decreasing run that ends at the curve's highest u.
     std::size_t first = n - 1;
     while (first > 0 && (c.t[first - 1] - c.t[first]) > data.min_slope * (c.u[first] - c.u[first - 1])) --first;
@@ -109,6 +132,7 @@ TyreCharacteristic TyreCharacteristic::table(const CharacteristicTableData& data
                                 " only; a split table needs both +1 and -1");
   }
   out.split_by_sign_ = any_signed;
+  out.force_curve_ = !data.curves[0].slip_angle.empty();
   // Sort curves by (side, load, mu) and group them by load.
   std::vector<std::size_t> order(out.curves_.size());
   std::vector<int> side(out.curves_.size());
@@ -164,6 +188,36 @@ std::size_t TyreCharacteristic::max_mu_points() const noexcept {
   for (const auto& groups : groups_)
     for (const auto& g : groups) m = std::max(m, g.end - g.begin);
   return m;
+}
+
+double TyreCharacteristic::lateral_force(double slip_angle, double fz, double mu) const noexcept {
+  if (!force_curve_ || !finite(slip_angle) || !(fz > 0.0 && finite(fz)) || !(mu > 0.0 && finite(mu))) return 0.0;
+  const double alpha = std::fabs(slip_angle);
+  const Blend b = blend(slip_angle >= 0.0 ? 1 : -1, fz, mu);
+  double u = 0.0;
+  for (int j = 0; j < 2; ++j) {
+    const double lw = (j == 0) ? 1.0 - b.load_weight : b.load_weight;
+    for (int m = 0; m < 2; ++m) {
+      const Curve* c = b.curve[2 * j + m];
+      const double w = lw * b.weight[2 * j + m];
+      if (c == nullptr || w == 0.0) continue;
+      const double a = alpha * c->mu / mu;  // the slip this curve's friction needs for the same u
+      double uc;
+      if (a <= c->alpha.front()) {
+        uc = c->u.front() * a / c->alpha.front();  // linear from the origin: the cornering stiffness
+      } else if (a >= c->alpha.back()) {
+        uc = c->u.back();  // the curve ends at the force peak: saturated
+      } else {
+        const auto it = std::upper_bound(c->alpha.begin(), c->alpha.end(), a);
+        const std::size_t k = static_cast<std::size_t>(it - c->alpha.begin()) - 1;
+        const double s = (a - c->alpha[k]) / (c->alpha[k + 1] - c->alpha[k]);
+        uc = c->u[k] + s * (c->u[k + 1] - c->u[k]);
+      }
+      u += w * uc;
+    }
+  }
+  const double magnitude = mu * fz * u;
+  return slip_angle >= 0.0 ? magnitude : -magnitude;
 }
 
 double TyreCharacteristic::curve_value(const Curve& c, double u, double* derivative) noexcept {

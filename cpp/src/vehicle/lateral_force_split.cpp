@@ -27,23 +27,31 @@ double saturating_lateral_force(double slip_angle, double fz, double mu, double 
   return slip_angle >= 0.0 ? magnitude : -magnitude;
 }
 
-LateralForceSplit split_by_slip_angle(double axle_force, const WheelForceModelInput& left,
-                                      const WheelForceModelInput& right) noexcept {
+LateralForceSplit split_by_predicted_forces(double axle_force, double predicted_left, double predicted_right,
+                                            double capacity_left, double capacity_right, double fz_left,
+                                            double fz_right) noexcept {
   LateralForceSplit out;
-  const double fl = saturating_lateral_force(left.slip_angle, left.fz, left.mu, left.cornering_stiffness);
-  const double fr = saturating_lateral_force(right.slip_angle, right.fz, right.mu, right.cornering_stiffness);
-  const double sum = fl + fr;
+  const double sum = predicted_left + predicted_right;
   // A ratio needs both predictions on the same side and large enough to be more than noise.
-  const double floor = 0.02 * (left.mu * left.fz + right.mu * right.fz);
-  if (std::isfinite(axle_force) && std::isfinite(sum) && fl * fr > 0.0 && std::fabs(sum) > floor) {
-    out.left_share = fl / sum;
+  const double floor = 0.02 * (capacity_left + capacity_right);
+  if (std::isfinite(axle_force) && std::isfinite(sum) && predicted_left * predicted_right > 0.0 &&
+      std::fabs(sum) > floor) {
+    out.left_share = predicted_left / sum;
     out.forces = {axle_force * out.left_share, axle_force * (1.0 - out.left_share)};
     out.by_slip_angle = true;
     return out;
   }
-  out.forces = split_by_load(axle_force, left.fz, right.fz);
-  out.left_share = (left.fz > 0.0 && right.fz > 0.0) ? left.fz / (left.fz + right.fz) : 0.5;
+  out.forces = split_by_load(axle_force, fz_left, fz_right);
+  out.left_share = (fz_left > 0.0 && fz_right > 0.0) ? fz_left / (fz_left + fz_right) : 0.5;
   return out;
+}
+
+LateralForceSplit split_by_slip_angle(double axle_force, const WheelForceModelInput& left,
+                                      const WheelForceModelInput& right) noexcept {
+  return split_by_predicted_forces(
+      axle_force, saturating_lateral_force(left.slip_angle, left.fz, left.mu, left.cornering_stiffness),
+      saturating_lateral_force(right.slip_angle, right.fz, right.mu, right.cornering_stiffness), left.mu * left.fz,
+      right.mu * right.fz, left.fz, right.fz);
 }
 
 }  // namespace tyrefric::vehicle

@@ -8,7 +8,7 @@ import numpy.typing
 import typing
 __all__: list[str]
 class CharacteristicCurve:
-    def __init__(self, load: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, fy_sign: typing.SupportsInt | typing.SupportsIndex, utilisation: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], apparent_trail: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+    def __init__(self, load: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, fy_sign: typing.SupportsInt | typing.SupportsIndex, utilisation: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], apparent_trail: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], slip_angle: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex] = []) -> None:
         ...
     @property
     def apparent_trail(self) -> list[float]:
@@ -21,6 +21,9 @@ class CharacteristicCurve:
         ...
     @property
     def mu(self) -> float:
+        ...
+    @property
+    def slip_angle(self) -> list[float]:
         ...
     @property
     def utilisation(self) -> list[float]:
@@ -36,9 +39,14 @@ class TyreCharacteristic:
         ...
     def invert_batch(self, fy: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], mz: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], fz: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], a: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], fx: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], sigma_fy: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], sigma_mz: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], sigma_fz: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], sigma_a: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], adhesion_min: typing.SupportsFloat | typing.SupportsIndex, adhesion_max: typing.SupportsFloat | typing.SupportsIndex, min_lateral_force: typing.SupportsFloat | typing.SupportsIndex) -> dict:
         ...
+    def lateral_force_batch(self, slip_angle: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], fz: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], mu: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
     def max_mu_points(self) -> int:
         ...
     def observable_utilisation(self, fz: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, fy_sign: typing.SupportsInt | typing.SupportsIndex) -> tuple[float, float]:
+        ...
+    @property
+    def has_force_curve(self) -> bool:
         ...
     @property
     def kind(self) -> str:

@@ -98,29 +98,31 @@ def curve_from_sweep(sweep: Sweep, mu: float, sign: int, points: int = 41,
     alpha = np.abs(sweep.slip_angle[side])
     fy, mz = sweep.fy[side], sweep.mz[side]
     order = np.argsort(alpha)
-    fy, mz = fy[order], mz[order]
+    alpha, fy, mz = alpha[order], fy[order], mz[order]
     ok = (fy * sign) > 0.0
-    fy, mz = fy[ok], mz[ok]
+    alpha, fy, mz = alpha[ok], fy[ok], mz[ok]
     if fy.size < 4:
         return None
     peak = int(np.argmax(np.abs(fy)))
-    fy, mz = fy[: peak + 1], mz[: peak + 1]
+    alpha, fy, mz = alpha[: peak + 1], fy[: peak + 1], mz[: peak + 1]
     u = np.abs(fy) / (mu * sweep.fz)
     t = -mz / fy
     keep = u >= min_force_fraction
-    u, t = u[keep], t[keep]
-    # u must rise strictly: drop samples that do not (flat spots of noisy bench data).
-    rising = np.concatenate([[True], np.diff(u) > 0.0])
+    u, t, alpha = u[keep], t[keep], alpha[keep]
+    # u (and so alpha with it, the sweep being sorted by |alpha|) must rise strictly: drop samples
+    # that do not (flat spots of noisy bench data, repeated slip angles).
+    rising = np.concatenate([[True], (np.diff(u) > 0.0) & (np.diff(alpha) > 0.0)])
     while not np.all(rising):
-        u, t = u[rising], t[rising]
-        rising = np.concatenate([[True], np.diff(u) > 0.0])
+        u, t, alpha = u[rising], t[rising], alpha[rising]
+        rising = np.concatenate([[True], (np.diff(u) > 0.0) & (np.diff(alpha) > 0.0)])
     if u.size < 4:
         return None
     if points and u.size > points:
         grid = np.linspace(u[0], u[-1], points)
         t = np.interp(grid, u, t)
+        alpha = np.interp(grid, u, alpha)  # the force curve Fy(alpha) at the same points
         u = grid
-    return tc.Curve(load=sweep.fz, mu=mu, fy_sign=sign, utilisation=u, apparent_trail=t)
+    return tc.Curve(load=sweep.fz, mu=mu, fy_sign=sign, utilisation=u, apparent_trail=t, slip_angle=alpha)
 
 
 def _mu_error(reference: tc.Curve, other: tc.Curve, u_lo: float, u_hi: float, min_slope: float) -> float:
@@ -193,7 +195,8 @@ def calibrate(sweeps: Sequence[Sweep], *, points: int = 41, min_force_fraction: 
                 group = sorted([c for c in curves if c.load == fz], key=lambda c: c.mu)
             chosen = group if mu_axis else [group[len(group) // 2]]
             for c in chosen:
-                kept.append(tc.Curve(c.load, c.mu, sign if split else 0, c.utilisation, c.apparent_trail))
+                kept.append(tc.Curve(c.load, c.mu, sign if split else 0, c.utilisation, c.apparent_trail,
+                                     c.slip_angle))
     table = tc.table(kept, min_slope=min_slope)  # validates (raises ValueError naming the problem)
     observable = {}
     for c in kept:
@@ -323,6 +326,8 @@ def config_tables(result: CharacteristicCalibration):
         entry["fy_sign"] = int(c.fy_sign)
         entry["utilisation"] = [float(f"{v:.9g}") for v in np.asarray(c.utilisation)]
         entry["apparent_trail_m"] = [float(f"{v:.9g}") for v in np.asarray(c.apparent_trail)]
+        if c.slip_angle is not None:
+            entry["slip_angle_rad"] = [float(f"{v:.9g}") for v in np.asarray(c.slip_angle)]
         curves.append(entry)
     table["curve"] = curves
     return table
@@ -340,7 +345,8 @@ def from_config(config) -> tc.Characteristic:
         return tc.brush()
     t = tyre["characteristic_table"]
     curves = [tc.Curve(float(c["load"]), float(c["mu"]), int(c["fy_sign"]), np.asarray(c["utilisation"], dtype=float),
-                       np.asarray(c["apparent_trail"], dtype=float)) for c in t["curves"]]
+                       np.asarray(c["apparent_trail"], dtype=float),
+                       np.asarray(c["slip_angle"], dtype=float) if "slip_angle" in c else None) for c in t["curves"]]
     return tc.table(curves, name="tyre.characteristic", min_slope=float(t["min_slope"]))
 
 

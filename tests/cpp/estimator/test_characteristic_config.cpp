@@ -107,6 +107,15 @@ TEST(CharacteristicConfig, KeyErrorsNameThePath) {
             "not greater than element 1 (0.5)");
   EXPECT_EQ(error_of([](toml::table& d) { curve(d, 1)["apparent_trail_m"].as_array()->pop_back(); }),
             "tyre.characteristic.curve[1].apparent_trail_m: expected 41 numbers (as utilisation), got 40");
+  // The force curve's slip angles (optional, but on every curve or none; the table checks the latter).
+  EXPECT_EQ(error_of([](toml::table& d) { curve(d, 1)["slip_angle_rad"].as_array()->pop_back(); }),
+            "tyre.characteristic.curve[1].slip_angle_rad: expected 41 numbers (as utilisation), got 40");
+  EXPECT_EQ(error_of([](toml::table& d) { curve(d, 2).erase("slip_angle_rad"); }).rfind(
+                "tyre.characteristic: curve 2 (Fz = ", 0),
+            0u);
+  EXPECT_NE(error_of([](toml::table& d) { curve(d, 2).erase("slip_angle_rad"); })
+                .find("slip_angle missing, but curve 0 has one; expected slip angles on every curve or on none"),
+            std::string::npos);
   // A brush characteristic takes no table keys.
   EXPECT_EQ(error_of([](toml::table& d) { d["tyre"]["characteristic"].as_table()->insert_or_assign("kind", "brush"); }),
             "tyre.characteristic.curve: unknown key");

@@ -292,3 +292,84 @@ TEST(Characteristic, PredictedTrailOfATableFollowsItsBranchAndRefusesBelowARisin
   EXPECT_NEAR(past_end.trail, 0.002, 1e-12);
   EXPECT_EQ(past_end.d_du, 0.0);
 }
+
+namespace {
+
+// The brush curve with its slip angles: lambda = 1 - C tan|alpha| / (3 mu Fz) (docs/method.md 5),
+// so tan|alpha| = 3 mu Fz (1 - lambda) / C at each point, lambda = (1 - u)^(1/3).
+CharacteristicCurve with_slip_angles(CharacteristicCurve c, double stiffness) {
+  for (double u : c.utilisation) {
+    const double lambda = std::cbrt(1.0 - u);
+    c.slip_angle.push_back(std::atan(3.0 * c.mu * c.load * (1.0 - lambda) / stiffness));
+  }
+  return c;
+}
+
+// The brush's force in closed form [N], signed like alpha.
+double brush_force(double alpha, double fz, double mu, double stiffness) {
+  const double x = stiffness * std::fabs(std::tan(alpha)) / (3.0 * mu * fz);
+  const double lambda = x >= 1.0 ? 0.0 : 1.0 - x;
+  return std::copysign(mu * fz * (1.0 - lambda * lambda * lambda), alpha);
+}
+
+}  // namespace
+
+TEST(Characteristic, ForceCurveOfABrushTableIsTheBrushForceLaw) {
+  // Cornering stiffness in proportion to load (C = 15 Fz per rad): the brush's u then depends on
+  // tan(alpha)/mu only, so the table's load blend and its friction similarity are exact up to the
+  // linear interpolation between points and tan(alpha) ~ alpha.
+  auto stiffness = [](double fz) { return 15.0 * fz; };
+  CharacteristicTableData d;
+  d.name = "brush force table";
+  for (double fz : {2000.0, 6000.0})
+    for (double mu : {0.5, 1.0}) d.curves.push_back(with_slip_angles(brush_curve(fz, mu, 0.05), stiffness(fz)));
+  const TyreCharacteristic c = TyreCharacteristic::table(d);
+  ASSERT_TRUE(c.has_force_curve());
+  int compared = 0;
+  for (double fz : {2000.0, 4000.0, 6000.0})
+    for (double mu : {0.5, 0.7, 1.0, 1.3})  // on the curves, between them, beyond the table's mu range
+      for (double alpha_deg : {-12.0, -4.0, -0.2, 0.05, 0.5, 1.5, 3.0, 6.0, 20.0}) {
+        const double alpha = alpha_deg * M_PI / 180.0;
+        const double expected = brush_force(alpha, fz, mu, stiffness(fz));
+        EXPECT_NEAR(c.lateral_force(alpha, fz, mu), expected, 0.006 * mu * fz)
+            << "Fz " << fz << " mu " << mu << " alpha " << alpha_deg << " deg";
+        ++compared;
+      }
+  EXPECT_EQ(compared, 108);
+  // Saturated beyond the curves' last point (the force peak), zero at zero slip.
+  EXPECT_NEAR(c.lateral_force(0.5, 4000.0, 0.8), 0.8 * 4000.0, 1e-3 * 3200.0);
+  EXPECT_EQ(c.lateral_force(0.0, 4000.0, 0.8), 0.0);
+  // Bad input and a table without slip angles give no force (the split then uses the brush law).
+  EXPECT_EQ(c.lateral_force(std::nan(""), 4000.0, 0.8), 0.0);
+  EXPECT_EQ(c.lateral_force(0.05, -1.0, 0.8), 0.0);
+  EXPECT_EQ(c.lateral_force(0.05, 4000.0, 0.0), 0.0);
+  d.curves = {brush_curve(2000.0, 1.0, 0.05), brush_curve(6000.0, 1.0, 0.06)};
+  const TyreCharacteristic plain = TyreCharacteristic::table(d);
+  EXPECT_FALSE(plain.has_force_curve());
+  EXPECT_EQ(plain.lateral_force(0.05, 4000.0, 0.8), 0.0);
+  EXPECT_FALSE(TyreCharacteristic::brush().has_force_curve());
+}
+
+TEST(Characteristic, BadForceCurvesAreRejectedNamingTheCurve) {
+  CharacteristicTableData d;
+  d.name = "tyre.characteristic";
+  const CharacteristicCurve good = with_slip_angles(brush_curve(3000.0, 1.0, 0.05, 10), 45000.0);
+  d.curves = {good, brush_curve(5000.0, 1.0, 0.06, 10)};
+  EXPECT_EQ(table_error(d),
+            "tyre.characteristic: curve 1 (Fz = 5000 N, mu = 1, fy_sign = 0): slip_angle missing, but curve 0 has "
+            "one; expected slip angles on every curve or on none");
+  CharacteristicCurve short_one = good;
+  short_one.slip_angle.pop_back();
+  d.curves = {short_one};
+  EXPECT_EQ(table_error(d),
+            "tyre.characteristic: curve 0 (Fz = 3000 N, mu = 1, fy_sign = 0): slip_angle has 9 points but "
+            "utilisation has 10");
+  CharacteristicCurve backwards = good;
+  std::swap(backwards.slip_angle[4], backwards.slip_angle[5]);
+  d.curves = {backwards};
+  EXPECT_NE(table_error(d).find("slip_angle is not strictly increasing at point 5"), std::string::npos);
+  CharacteristicCurve degrees = good;
+  degrees.slip_angle.back() = 12.0;  // degrees where radians belong
+  d.curves = {degrees};
+  EXPECT_NE(table_error(d).find("slip_angle[9] = 12: expected 0 < |alpha| < 1.5 rad"), std::string::npos);
+}

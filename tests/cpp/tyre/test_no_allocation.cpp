@@ -20,11 +20,12 @@ TEST(NoAllocation, InvertAndEvaluate) {
   CharacteristicTableData d;
   for (double fz : {2000.0, 6000.0})
     for (double mu : {0.5, 1.0}) {
-      CharacteristicCurve c{fz, mu, 0, {}, {}};
+      CharacteristicCurve c{fz, mu, 0, {}, {}, {}};
       for (int i = 0; i < 20; ++i) {
         const double l = 0.999 - 0.05 * i;
         c.utilisation.push_back(1.0 - l * l * l);
         c.apparent_trail.push_back(0.05 * l * l * l / (1.0 + l + l * l));
+        c.slip_angle.push_back(std::atan(3.0 * mu * (1.0 - l) / 15.0));  // the brush's, C = 15 Fz per rad
       }
       d.curves.push_back(c);
     }
@@ -36,6 +37,7 @@ TEST(NoAllocation, InvertAndEvaluate) {
     const auto r = tyre.evaluate(a, 4000.0, 0.7);
     sink += table.invert(r.fy, r.mz, 4000.0, 0.05, 0.0, InversionSigma{10, 1, 10, 0}).mu_potential_fy;
     sink += brush.invert(r.fy, r.mz, 4000.0, 0.05, 0.0, InversionSigma{10, 1, 10, 0}).mu_potential_fy;
+    sink += table.lateral_force(a, 4000.0, 0.7);  // the split's force curve, per sample
   }
   EXPECT_EQ(allocation_count() - before, 0);
   EXPECT_TRUE(std::isfinite(sink));

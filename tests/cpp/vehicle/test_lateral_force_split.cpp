@@ -78,3 +78,18 @@ TEST(SplitBySlipAngle, FallsBackToTheLoadSplitWithoutARatio) {
   EXPECT_FALSE(s.by_slip_angle);
   EXPECT_NEAR(s.forces.left, 400.0, 1e-12);
 }
+
+TEST(SplitByPredictedForces, SharesInTheRatioOfAnyLawsPredictions) {
+  // Predictions from another force law (a table's force curve): the axle force in their ratio,
+  // the sum kept; a ratio of opposite signs or under 2 % of the wheels' capacity falls back to load.
+  LateralForceSplit s = split_by_predicted_forces(1500.0, 600.0, 1400.0, 2400.0, 4000.0, 3000.0, 5000.0);
+  ASSERT_TRUE(s.by_slip_angle);
+  EXPECT_NEAR(s.left_share, 0.3, 1e-15);
+  EXPECT_NEAR(s.forces.left + s.forces.right, 1500.0, 1e-9);
+  EXPECT_NEAR(s.forces.left, 450.0, 1e-9);
+  s = split_by_predicted_forces(1500.0, -600.0, 1400.0, 2400.0, 4000.0, 3000.0, 5000.0);
+  EXPECT_FALSE(s.by_slip_angle);
+  EXPECT_NEAR(s.forces.left, 1500.0 * 3000.0 / 8000.0, 1e-9);
+  s = split_by_predicted_forces(100.0, 50.0, 70.0, 2400.0, 4000.0, 3000.0, 5000.0);  // 120 N < 2 % of 6400 N
+  EXPECT_FALSE(s.by_slip_angle);
+}

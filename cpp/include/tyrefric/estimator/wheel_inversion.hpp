@@ -50,6 +50,8 @@ class WheelInversion {
   // `sample` is invert()'s result for the same fy, mz, fz: its sigmas are reused, not recomputed.
   TrailResidual trail_residual(double fy, double mz, double fz, double half_length, double mu, double mu_std,
                                const WheelInversionResult& sample) const noexcept;
+  // The characteristic the wheel is inverted with (its force curve, if any, also shapes the split).
+  const tyre::TyreCharacteristic& characteristic() const noexcept { return characteristic_; }
 
  private:
   struct MomentSigmas {  // one rule for both readings of a sample

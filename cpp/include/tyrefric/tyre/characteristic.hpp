@@ -45,6 +45,9 @@ struct CharacteristicCurve {
   int fy_sign = 0;                    // +1: samples with Fy > 0; -1: Fy < 0; 0: either sign
   std::vector<double> utilisation;    // u = |Fy|/(mu Fz), strictly increasing [-]
   std::vector<double> apparent_trail; // t_app = -Mz/Fy at those u [m]
+  // Optional: |alpha| at those u, strictly increasing [rad] (the force curve Fy(alpha), for the
+  // slip-angle split of the axle force, docs/method.md 2). Either every curve has it or none.
+  std::vector<double> slip_angle;
 };
 
 struct CharacteristicTableData {
@@ -103,10 +106,24 @@ class TyreCharacteristic {
   // Number of mu values per load (1 = the table carries no mu dependence).
   std::size_t max_mu_points() const noexcept;
 
+  // True for a table whose curves carry slip angles (the force curve Fy(alpha)).
+  bool has_force_curve() const noexcept { return force_curve_; }
+
+  // With a force curve: the lateral force [N] at slip angle alpha [rad] for a tyre of friction mu
+  // at load fz, signed like alpha (docs/method.md 0), on the Fy-sign side sign(alpha). Each
+  // contributing curve (the same load and mu weights as the trail) is read at the slip angle its
+  // own friction level c would need, alpha c / mu (friction scales the slip axis to first order,
+  // exact for the brush), so F = mu Fz sum_i w_i u_i(|alpha| mu_i / mu): exact at the curves'
+  // own loads and mu, and a similarity extrapolation beyond the table's mu range. Below a
+  // curve's first point u rises linearly from 0; beyond its last (the force peak) it stays
+  // there. 0 without a force curve or for bad input.
+  double lateral_force(double slip_angle, double fz, double mu) const noexcept;
+
  private:
   struct Curve {
     double load, mu;
     std::vector<double> u, t, slope;  // Fritsch-Carlson monotone Hermite slopes on the branch
+    std::vector<double> alpha;        // |alpha| at u (empty without a force curve) [rad]
     std::size_t first = 0;           // first index of the monotonic branch
   };
   struct LoadGroup {  // curves at one load and side, sorted by mu
@@ -127,6 +144,7 @@ class TyreCharacteristic {
 
   Kind kind_ = Kind::brush;
   bool split_by_sign_ = false;
+  bool force_curve_ = false;
   std::vector<Curve> curves_;
   std::vector<LoadGroup> groups_[2];  // [0]: Fy >= 0 (or both signs), [1]: Fy < 0
 };

@@ -8,6 +8,8 @@
 //   F_i = mu_i Fz_i (1 - lambda_i^3) sign(alpha_i),  lambda_i = 1 - C_i |tan alpha_i| / (3 mu_i Fz_i)
 // (the brush's force curve with the wheel's own cornering stiffness C_i(Fz_i)), and the measured
 // axle force is shared in the ratio of the predictions, so the sum stays the bicycle model's.
+// Where the calibrated characteristic carries slip angles, its own force curve makes the
+// predictions instead (tyre::TyreCharacteristic::lateral_force, split_by_predicted_forces).
 // Common slip-angle errors (a steering-ratio or optical-sensor bias) scale both predictions
 // alike and largely cancel in the ratio. Not a tyre model for the inversion: only the ratio is used.
 //
@@ -45,5 +47,12 @@ struct LateralForceSplit {
 
 LateralForceSplit split_by_slip_angle(double axle_force, const WheelForceModelInput& left,
                                       const WheelForceModelInput& right) noexcept;
+
+// The same sharing from predictions made by any force law (a calibrated table's force curve,
+// docs/characteristic.md): `predicted_*` [N] signed, `capacity_*` = mu Fz of each wheel [N] (the
+// predictions must exceed 2 % of their sum to define a ratio), `fz_*` for the load-split fallback.
+LateralForceSplit split_by_predicted_forces(double axle_force, double predicted_left, double predicted_right,
+                                            double capacity_left, double capacity_right, double fz_left,
+                                            double fz_right) noexcept;
 
 }  // namespace tyrefric::vehicle
