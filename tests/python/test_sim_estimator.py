@@ -11,6 +11,8 @@ a lost wheel, a wrong unit or a swapped side moves the estimate far outside them
 
 from __future__ import annotations
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -350,7 +352,7 @@ def test_the_tables_force_curve_shares_the_axle_force_closer_than_the_brush_law(
     import tyrefric
     from tyrefric import accuracy
 
-    tyre = accuracy.default_tyre_dir() / "pacejka2006_205_60R15.tir"
+    tyre = pathlib.Path(__file__).resolve().parents[2] / "tests" / "data" / "tyres" / "pacejka2006_205_60R15.tir"
     with_curve = accuracy.estimator_configs(tyre, tmp_path)["calibrated"]
     document = tomlkit.parse(with_curve.read_text(encoding="utf-8"))
     for curve in document["tyre"]["characteristic"]["curve"]:
