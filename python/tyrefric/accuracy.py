@@ -50,6 +50,10 @@ WRONG_THRESHOLD = 0.15   # |error| above this while valid is "confidently wrong"
 FOLLOW_TOLERANCE = 0.1   # a surface change is followed once the valid estimate is this close [-]
 FOLLOW_HOLD_S = 0.2      # ... and stays so for this long [s]
 SPLIT_MIN = 0.3          # a surface mu difference left/right at least this is a mu-split [-]
+# Samples this soon after a truth surface change, which no estimator that reads the forces can
+# follow (docs/method.md 8, "A surface step is wrong for one sample"), are left out of the one
+# informational column max_abs_error_off_step; every other metric counts them [s].
+STEP_GRACE_S = 0.05
 
 #: Wear applied to a truth tyre after calibration: property-file scaling factors multiplied in
 #: (tyrefric.sim.truth_tyre.WORN_FACTORS: cornering stiffness -12 %, peak trail +15 %, residual torque +20 %).
@@ -196,32 +200,34 @@ class ChainVariant:
 
 
 #: The realistic car with one of its deviations from what the estimator is told taken away (or
-#: made worse). The estimator configuration is the same in every variant: it is told the nominal
-#: car (toe-in 5' per wheel, compliance steer 0.15 deg/kN, no ratio error or bias), so "toe 0" is a
-#: car off its spec, not a better-known one. One table: the study, its report and its tests iterate it.
+#: made worse). The estimator is told the nominal car in every variant (the bundled config's toe-in
+#: and compliance steer, no ratio error or bias), so "toe 0" is a car off its spec, not a
+#: better-known one; only the variants with an ``estimator`` change tell it something else. One
+#: table: the study, its report and its tests iterate it. The deviations' sizes live in the
+#: simulation config (sim_golf_mk5.toml), not here.
 CHAIN_VARIANTS: Tuple[ChainVariant, ...] = (
     ChainVariant("realistic", "the scorecard's car (docs/accuracy.md): every deviation below", lambda c: c),
     ChainVariant("ideal", "`SimConfig.ideal_car()`: none of them (no toe, compliance steer, ratio error, "
                  "relaxation or bias; noise, drift, the piezo reset and the jacking torque stay). The estimator "
                  "is still told the nominal toe and compliance steer, so this car is also `toe_zero`'s",
                  lambda c: c.ideal_car(wheel_load_moment=c.chassis.wheel_load_moment)),
-    ChainVariant("toe_zero", "toe-in 0: the alignment tolerance's lower edge (spec 10' +- 10' total)",
+    ChainVariant("toe_zero", "toe-in 0: the alignment tolerance's lower edge",
                  _chassis(toe_in_rad=(0.0, 0.0))),
-    ChainVariant("toe_double", "toe-in 10' per wheel: the tolerance's upper edge", _scaled_chassis("toe_in_rad", 2.0)),
+    ChainVariant("toe_double", "toe-in twice the realistic: the tolerance's upper edge",
+                 _scaled_chassis("toe_in_rad", 2.0)),
     ChainVariant("no_compliance_steer", "no compliance steer", _chassis(compliance_steer_rad_per_n=0.0)),
-    ChainVariant("no_ratio_error", "the steering ratio exactly as configured (realistic: 3 % above)",
+    ChainVariant("no_ratio_error", "the steering ratio exactly as configured",
                  _chassis(steering_ratio_error_fraction=0.0)),
     ChainVariant("no_relaxation", "no tyre relaxation (the slip angle follows the kinematics at once)",
                  _relaxation_off),
-    ChainVariant("no_steering_angle_bias", "no steering-angle sensor bias (realistic: 0.3 deg)",
-                 _biases(0.0, "steering_wheel_angle")),
-    ChainVariant("no_ay_bias", "no lateral-acceleration bias (realistic: 0.05 m/s^2)", _biases(0.0, "ay")),
-    ChainVariant("no_yaw_rate_bias", "no yaw-rate bias (realistic: 0.1 deg/s)", _biases(0.0, "yaw_rate")),
-    ChainVariant("no_optical_bias", "no optical velocity bias (realistic: 0.02 m/s)", _biases(0.0, "optical_velocity")),
-    ChainVariant("no_arm_angle_bias", "no control-arm angle bias (realistic: 0.1 deg)", _biases(0.0, "arm_angle")),
+    ChainVariant("no_steering_angle_bias", "no steering-angle sensor bias", _biases(0.0, "steering_wheel_angle")),
+    ChainVariant("no_ay_bias", "no lateral-acceleration bias", _biases(0.0, "ay")),
+    ChainVariant("no_yaw_rate_bias", "no yaw-rate bias", _biases(0.0, "yaw_rate")),
+    ChainVariant("no_optical_bias", "no optical velocity bias", _biases(0.0, "optical_velocity")),
+    ChainVariant("no_arm_angle_bias", "no control-arm angle bias", _biases(0.0, "arm_angle")),
     ChainVariant("errors_doubled", "a worse car: ratio error, compliance steer and every bias twice the realistic",
                  _worse),
-    ChainVariant("strain_gauge", "a strain-gauge tie-rod chain instead of the piezo (absolute, with its 20 N zero "
+    ChainVariant("strain_gauge", "a strain-gauge tie-rod chain instead of the piezo (absolute, with its zero "
                  "offset: no reset state), the estimator told so (`vertical_load_moment = \"absolute\"`)",
                  _strain_gauge_car, _strain_gauge_estimator),
     ChainVariant("reset_told", "the piezo chain as realistic, the estimator told each drive's true reset state "
@@ -316,6 +322,10 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
     err_any_u = np.abs(est - mu_true)[settled & valid]
     nan = float("nan")
     changes = evaluation.surface_changes(truth, wheel)
+    after_step = np.zeros(t.size, dtype=bool)
+    for c in changes:
+        after_step |= (t >= c) & (t < c + STEP_GRACE_S)
+    err_off_step = np.abs(est - mu_true)[ok & ~after_step]
     ends = changes[1:] + [float(t[-1])]
     follow = [evaluation.detection_delay(t, est, valid, mu_true, c, tolerance=FOLLOW_TOLERANCE,
                                          hold_s=FOLLOW_HOLD_S, t_end=e) for c, e in zip(changes, ends)]
@@ -342,6 +352,7 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
         "p95_abs_error": float(np.percentile(err, 95)) if k else nan,
         "max_abs_error": float(err.max()) if k else nan,
         "max_abs_error_any_u": float(err_any_u.max()) if err_any_u.size else nan,
+        "max_abs_error_off_step": float(err_off_step.max()) if err_off_step.size else nan,
         "wrong_samples": int((err > WRONG_THRESHOLD).sum()),
         "confidently_wrong": float((err > WRONG_THRESHOLD).mean()) if k else nan,
         "within_2sigma": float((err < 2.0 * std[ok]).mean()) if k else nan,
@@ -440,6 +451,7 @@ def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
             "worst_p95": float(scored["p95_abs_error"].max()),
             "worst_valid_error": float(scored["max_abs_error"].max()),
             "worst_valid_error_any_u": float(g["max_abs_error_any_u"].max()),
+            "worst_valid_error_off_step": float(scored["max_abs_error_off_step"].max()),
             "confidently_wrong": wrong / valid if valid else float("nan"),
             "within_2sigma": inside / valid if valid else float("nan"),
             "worst_follow_s": float(follow.max()) if len(follow) else float("nan"),  # inf: never followed
@@ -615,7 +627,10 @@ utilisation u = |Fy|/(mu Fz) >= {MIN_UTILISATION:g}. "Confidently wrong": valid 
 {FOLLOW_TOLERANCE:g} of the new mu and stays so for {FOLLOW_HOLD_S:g} s ("never" if not before the
 record ends or the next change). `worst_valid_error_any_u` is the worst valid error over all
 samples after {SKIP_S:g} s whatever the utilisation: what a user sees at low excitation, which the
-u >= {MIN_UTILISATION:g} metrics leave out. `worst_lower_excess`: the largest amount by which the
+u >= {MIN_UTILISATION:g} metrics leave out. `worst_valid_error_off_step` is `worst_valid_error` without the
+samples in the first {1000 * STEP_GRACE_S:g} ms after a truth surface change, which no estimator that
+reads the forces can follow (docs/method.md 8); it is information only: every other column
+counts them. `worst_lower_excess`: the largest amount by which the
 published `mu_potential_lower` exceeds the true mu (all samples after {SKIP_S:g} s; issue 12 asks for
 at most 0.02). The left/right columns are shares of the samples after {SKIP_S:g} s with that flag:
 `lr_inconsistent_homog` and `mu_split_homog` where both wheels stand on the same surface (issue 12:
@@ -684,7 +699,8 @@ def digest(card: Scorecard) -> str:
 #: on the tyre's own .tir), one seed (the variants differ far more than the seeds do).
 CHAIN_CONFIG = "calibrated"
 CHAIN_SEEDS = (1,)
-_CHAIN_COLUMNS = ("coverage", "median_of_medians", "worst_p95", "worst_valid_error", "worst_valid_error_any_u",
+_CHAIN_COLUMNS = ("coverage", "median_of_medians", "worst_p95", "worst_valid_error", "worst_valid_error_off_step",
+                  "worst_valid_error_any_u",
                   "confidently_wrong", "within_2sigma", "worst_lower_excess", "lr_inconsistent_homog",
                   "valid_samples")
 
@@ -718,10 +734,11 @@ The scorecard's matrix (docs/accuracy.md: the same drives, metrics and validity,
 {SKIP_S:g} s with true u >= {MIN_UTILISATION:g}) on the unworn truth tyres, with the `{CHAIN_CONFIG}`
 configuration (a table from the tyre's own `.tir`), seeds {", ".join(map(str, card.seeds))}, and the
 simulated car changed one deviation at a time. The estimator's configuration is the same in every
-line but the last two: it is told the nominal car (toe-in 5' per wheel, compliance steer 0.15 deg/kN,
+line but the last two: it is told the nominal car (the bundled config's toe-in and compliance steer,
 the steering ratio and the sensors without bias), so `toe_zero` is a car off its spec, not a
 better-known one; the jacking torque (the wheel load's moment about the steering axis) is physics and
-stays in every line. Variants (`tyrefric.accuracy.CHAIN_VARIANTS`):
+stays in every line. The deviations' sizes are the simulation config's (docs/simulation.md).
+Variants (`tyrefric.accuracy.CHAIN_VARIANTS`):
 
 {described}
 

@@ -101,6 +101,10 @@ def test_follow_time_of_a_surface_change():
         results[f"mu_potential_{w}"] = np.clip(0.4 + 0.6 * (t - 3.0), 0.4, 1.0)
     s = accuracy.score(results, truth, "fl")
     assert s["follow_worst_s"] == pytest.approx(0.84, abs=0.011)
+    # The step's own sample is 0.6 off (valid and right just before it); the informational column
+    # leaves out the first STEP_GRACE_S = 50 ms after the change: 0.6 - 0.6 * 0.05 = 0.57 (to a sample).
+    assert s["max_abs_error"] == pytest.approx(0.6)
+    assert s["max_abs_error_off_step"] == pytest.approx(0.6 - 0.6 * accuracy.STEP_GRACE_S, abs=0.0061)
 
 
 def test_worn_tyre_multiplies_the_files_own_scaling_factors(tmp_path):
