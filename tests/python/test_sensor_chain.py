@@ -115,7 +115,7 @@ def test_the_checked_in_study_is_what_a_rerun_gives(tmp_path):
         assert same.all(), f"{column}: rerun {now[~same]} vs docs/sensor_chain.csv {doc[~same]} -- rerun tyrefric sensor-chain"
 
 
-def test_the_report_has_a_line_per_variant_in_the_tables_order(tmp_path):
+def test_the_report_has_a_line_per_variant_in_the_tables_order():
     rows = pd.read_csv(CHECKED_IN)
     summary = accuracy.chain_summary(rows)
     assert list(summary["chain"]) == [v.name for v in accuracy.CHAIN_VARIANTS]
