@@ -198,11 +198,12 @@ def numpy_inversion(fy, mz, fz, a, t, upper_end=True):
         model = mu * rel(mod_fy, mod_mz, 0.0, 0.0)
     bounded = True
     if upper_end:
-        # The upper end of the sample's interval: a trail one sigma longer (docs/method.md 6);
-        # unbounded, the sample is a lower bound only.
-        up = numpy_inversion(fy, mz + math.copysign(sig_mz, mz), fz, a, t, upper_end=False)
+        # The upper end of the sample's interval: a trail k sigma longer, k = upper_bound_sigmas
+        # (docs/method.md 6); unbounded, the sample is a lower bound only.
+        k = t["upper_bound_sigmas"]
+        up = numpy_inversion(fy, mz + math.copysign(k * sig_mz, mz), fz, a, t, upper_end=False)
         bounded = up[1] > 0.0
-        upper = up[1] - mu if bounded else 0.25 * mu
+        upper = (up[1] - mu) / k if bounded else 0.25 * mu
         sigma = max(sigma, upper)
         if bounded and sig_mz > 0.0:
             model = max(model, upper * mod_mz / sig_mz)
@@ -388,6 +389,7 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
     # The recursive part, one sample at a time: the split uses each wheel's fused estimate.
     fusion = [_Fusion(t["fusion"]), _Fusion(t["fusion"])]
     trusted = [False, False]
+    contradicted = [False, False]  # a trail contradiction holds until a sample is taken (docs/method.md 6)
     wheels = ("fl", "fr")
     out = {f"{k}_{w}": np.empty(n) for k in ("mz_tyre", "fy", "adhesion_fraction", "mu_potential_fy",
                                              "mu_potential", "mu_potential_std") for w in wheels}
@@ -423,7 +425,11 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
             if not blocked[i] and not sign_bad:
                 lower = max(0.0, mu_used - k_lower * used_std)
                 fusion[j].mean = max(fusion[j].mean, min(lower, mu_max))
-            trusted[j] = (not load_bad[i] and outcome != "rejected" and check != "rejected"
+            if check == "rejected":
+                contradicted[j] = True
+            elif outcome in ("accepted", "reacquired", "reopened") or check == "reopened":
+                contradicted[j] = False
+            trusted[j] = (not load_bad[i] and outcome != "rejected" and not contradicted[j]
                           and fusion[j].updates >= t["fusion"]["min_updates"]
                           and fusion[j].std() <= max_std and fusion[j].mean <= mu_max)
             out[f"mz_tyre_{w}"][i], out[f"fy_{w}"][i], out[f"adhesion_fraction_{w}"][i] = mz, fy, lam

@@ -67,6 +67,9 @@ def brush_truth(tmp_path_factory):
     document = tc.read_document(config.vehicle_config_path)
     document["estimator"]["lateral_force_split"] = "load"
     document["estimator"]["model_error"] = {"lateral_force_relative": 0.0, "trail_relative": 0.0}
+    # The thesis has no upper-end rule; with sigma from the noise alone the route keeps the one
+    # sigma it was measured with (the bundled 1.75 leaves its inner wheel at u 0.45 unknown).
+    document["estimator"]["upper_bound_sigmas"] = 1.0
     thesis = tmp_path_factory.mktemp("thesis") / "thesis_route.toml"
     thesis.write_text(tc.to_toml(document))
     out = {}
@@ -154,10 +157,11 @@ def test_brush_truth_high_mu_default_declines_the_outer_wheel(brush_truth):
 # with either brush (fr 0 %); low mu fl 48 % / 47 % valid at +0.08, fr 94 % / 99 % at +0.05 / +0.03.
 # The split with the car's toe and compliance steer (docs/method.md 2) gives the low-mu inner
 # wheel fl less force (it was overestimated by about 100 N), so a lower utilisation: 32 % / 32 %
-# valid at +0.08; the floors are those less about a fifth.
+# valid at +0.08. A sample's upper end at 1.75 sigma instead of 1 (docs/method.md 6) leaves more of
+# them lower bounds: 18 % / 18 % valid at +0.07; the floors are those less about a fifth.
 COVERAGE_FLOORS = {("steady_high_mu", "brush_footprint", "fr"): None,
                    ("steady_high_mu", "brush_effective_trail", "fr"): None,
-                   ("steady_low_mu", "brush_footprint", "fl"): 0.25, ("steady_low_mu", "brush_effective_trail", "fl"): 0.25}
+                   ("steady_low_mu", "brush_footprint", "fl"): 0.14, ("steady_low_mu", "brush_effective_trail", "fl"): 0.14}
 BIAS_BOUNDS = {
     ("steady_high_mu", "brush_footprint"): {"fl": None, "fr": 0.29},
     ("steady_high_mu", "brush_effective_trail"): {"fl": None, "fr": 0.26},

@@ -45,6 +45,9 @@ def _worst_valid_error_after_the_step(contradiction: float) -> float:
     sim = simulate("change_low_to_high", accuracy.sim_config_for(tyre), seed=1, frames=False)
     doc = read_document()
     doc["estimator"]["fusion"]["trail_contradiction_sigma"] = contradiction
+    # The check on its own: with a sample's upper end at one sigma, as when the check was built
+    # (the bundled 1.75 already keeps the held value from surviving here, test_upper_bound.py).
+    doc["estimator"]["upper_bound_sigmas"] = 1.0
     # An estimator blind to the car's toe and compliance steer (their split error lowers the low
     # estimate before the step, so that it is held valid into the new surface without the check).
     doc["steering"]["toe_in_rad"] = 0.0
@@ -64,3 +67,31 @@ def test_a_step_to_high_friction_does_not_leave_the_low_estimate_valid():
     assert _worst_valid_error_after_the_step(0.0) > 0.5
     # ... with it, the samples whose trails are far longer than predicted make it unknown.
     assert _worst_valid_error_after_the_step(2.0) < 0.25
+
+
+def test_a_contradicted_hold_stays_unknown_until_a_sample_sets_a_level():
+    # The same step with the truth tyre's own calibration and the bundled upper end: after the
+    # change the samples are mostly full adhesion (no value), and those whose trail contradicts
+    # the held 0.34 used to make only themselves unknown, so the held value was valid between
+    # them until its sigma had grown (measured: 23 valid samples up to 0.62 off on the outer wheel
+    # fr, 0.1-0.3 s after the change). The contradiction now holds until a sample is taken.
+    tyre = TYRES / "pacejka2006_205_60R15_ltr05.tir"
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as work:
+        calibrated = accuracy.estimator_configs(tyre, pathlib.Path(work))["calibrated"]
+        config = tyrefric.load_config(calibrated)
+    sim = simulate("change_low_to_high", accuracy.sim_config_for(tyre), seed=1, frames=False)
+    results = tyrefric.Estimator(config).run(sim.sensors)
+    t = results["t"].to_numpy()
+    mu = evaluation.truth_at(sim.truth, t, "mu", "fr")
+    changed = t[np.argmax(mu > 0.9)]
+    after = t > changed + accuracy.STEP_GRACE_S
+    valid = evaluation.valid_mask(results, "fr") & after
+    error = np.abs(results["mu_potential_fr"].to_numpy() - mu)
+    assert (mu[after] > 0.9).all()
+    assert valid.sum() == 0 or error[valid].max() <= 0.15
+    # Not by being unknown throughout: on the mu 0.4 part before the change it is valid on about
+    # half the samples after 2 s (measured 0.51; 0.71 with no contradiction check at all).
+    before = (t > 2.0) & (t < changed)
+    assert evaluation.valid_mask(results, "fr")[before].mean() > 0.4

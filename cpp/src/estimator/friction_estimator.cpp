@@ -118,6 +118,7 @@ void FrictionEstimator::reset() noexcept {
   for (Wheel& w : wheels_) {
     w.fusion.reset();
     w.learner.reset();
+    w.contradicted = false;
   }
   t_last_ = 0.0;
   started_ = false;
@@ -390,11 +391,18 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
     lower = std::fmax(0.0, inv.mu_used - config_.estimator.lower_bound_sigmas * inv.mu_used_std);
     w.fusion.raise_to(std::fmin(lower, config_.estimator.mu_max));
   }
-  const bool contradicted = trail_check == FusionOutcome::rejected;
+  // A contradiction stays until the fusion takes a value again (or re-opens): the held estimate
+  // is what the sample contradicted, and waiting for its sigma to grow kept a stale value valid
+  // (docs/method.md 6, "Trail residual").
+  const bool updated = outcome == FusionOutcome::accepted || outcome == FusionOutcome::reacquired ||
+                       outcome == FusionOutcome::reopened;
+  if (trail_check == FusionOutcome::rejected) w.contradicted = true;
+  else if (updated || trail_check == FusionOutcome::reopened) w.contradicted = false;
+  const bool contradicted = w.contradicted;
   if (outcome == FusionOutcome::rejected || contradicted) flags |= bit(Flag::outlier_rejected);
   if (outcome == FusionOutcome::reacquired) flags |= bit(Flag::fusion_reacquired);
   if (outcome == FusionOutcome::reopened || trail_check == FusionOutcome::reopened) flags |= bit(Flag::surface_change);
-  if (outcome == FusionOutcome::accepted || outcome == FusionOutcome::reacquired || outcome == FusionOutcome::reopened) {
+  if (updated) {
     flags |= bit(Flag::measurement_accepted);
   }
   // Degrade to "unknown" rather than report a held number as valid: while a fault is active, once

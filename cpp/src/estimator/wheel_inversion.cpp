@@ -6,13 +6,13 @@
 
 namespace tyrefric::estimator {
 namespace {
-constexpr double kUpperSigmas = 1.0;  // how much longer a trail the upper end of a sample's mu allows
 constexpr double kUnboundedStdFraction = 0.25;  // sigma of a sample whose upper end is unbounded, of its mu [-]
 }  // namespace
 
 WheelInversion::WheelInversion(const EstimatorConfig& config)
     : adhesion_min_(config.estimator.adhesion_min), adhesion_max_(config.estimator.adhesion_max),
       min_lateral_force_(config.estimator.min_lateral_force), min_mu_used_(config.estimator.min_mu_used),
+      upper_sigmas_(config.estimator.upper_bound_sigmas),
       sigma_(config.estimator.input_std), model_error_(config.estimator.model_error),
       absolute_mz_(std::hypot(config.estimator.model_error.aligning_moment, config.estimator.model_error.reset_moment)),
       characteristic_(make_characteristic(config.tyre)) {}
@@ -89,17 +89,17 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
     out.mu_potential = b.mu_potential_fy;
     out.mu_potential_std = b.mu_potential_std;
     // The linearised sigma is blind to the curvature near full adhesion, where the trail is
-    // almost flat in u: a trail 1 sigma longer may already mean "no sliding at all", i.e. mu
-    // unbounded above. Such a sample is a lower bound only (upper_bounded false: the fusion does
-    // not take its value; mu_potential_lower still counts); otherwise sigma is at least the
-    // distance to that upper end (docs/method.md 6, measured: at u 0.3 on a true 0.94 the
-    // samples read 0.48 +- 0.14, their upper end unbounded half of the time).
-    const double mz_longer = mz + std::copysign(kUpperSigmas * sigma.mz, mz);
+    // almost flat in u: a trail k sigma longer (k = upper_bound_sigmas) may already mean "no
+    // sliding at all", i.e. mu unbounded above. Such a sample is a lower bound only (upper_bounded
+    // false: the fusion does not take its value; mu_potential_lower still counts); otherwise sigma
+    // is at least the distance to that upper end over k (docs/method.md 6: with k = 1, at u 0.27 on
+    // a true 0.95 the samples whose Mz noise was low read 0.45 +- 0.08 and made a valid 0.44).
+    const double mz_longer = mz + std::copysign(upper_sigmas_ * sigma.mz, mz);
     const tyre::InversionResult up = characteristic_.invert(fy, mz_longer, fz, half_length, 0.0, sigma, limits);
     const bool bounded = up.regime == tyre::InversionRegime::partial_sliding ||
                          up.regime == tyre::InversionRegime::full_sliding;
     const double upper_std = bounded && std::isfinite(up.mu_potential_fy)
-                                 ? (up.mu_potential_fy - b.mu_potential_fy) / kUpperSigmas
+                                 ? (up.mu_potential_fy - b.mu_potential_fy) / upper_sigmas_
                                  : kUnboundedStdFraction * b.mu_potential_fy;
     out.mu_potential_std = std::fmax(out.mu_potential_std, upper_std);
     out.upper_bounded = bounded && std::isfinite(up.mu_potential_fy);

@@ -156,6 +156,8 @@ TEST(CharacteristicConfig, BrushInversionThroughTheConfigIsBitIdenticalToTheClos
   const auto& sd = c.estimator.input_std;
   const tyre::InversionSigma sigma{sd.lateral_force, sd.aligning_moment, sd.wheel_load, sd.half_length};
   const tyre::InversionLimits limits{c.estimator.adhesion_min, c.estimator.adhesion_max, c.estimator.min_lateral_force};
+  const double k = c.estimator.upper_bound_sigmas;
+  ASSERT_EQ(k, 1.75);  // the bundled file's (docs/config.md)
   int compared = 0, observable = 0;
   for (double fz : {2500.0, 4000.0, 6000.0}) {
     for (double fy = -5000.0; fy <= 5000.0; fy += 370.0) {
@@ -171,12 +173,13 @@ TEST(CharacteristicConfig, BrushInversionThroughTheConfigIsBitIdenticalToTheClos
         EXPECT_EQ(w.mu_used, b.mu_used);
         if (w.observable) {
           EXPECT_EQ(w.mu_potential, b.mu_potential_fy);
-          // sigma: the linearised one, widened to half the distance to the mu a trail 2 sigma
-          // longer gives, or to half the value where that longer trail is already full adhesion.
-          const auto up = tyre::brush_invert(fy, mz + std::copysign(1.0 * sigma.mz, mz), fz, a, 0.0, sigma, limits);
+          // sigma: the linearised one, widened to the distance to the mu a trail k sigma longer
+          // gives over k, or to a quarter of the value where that longer trail is already full
+          // adhesion (k = upper_bound_sigmas, the bundled 1.75).
+          const auto up = tyre::brush_invert(fy, mz + std::copysign(k * sigma.mz, mz), fz, a, 0.0, sigma, limits);
           const bool bounded = up.regime == tyre::InversionRegime::partial_sliding ||
                                up.regime == tyre::InversionRegime::full_sliding;
-          const double upper = bounded ? (up.mu_potential_fy - b.mu_potential_fy) / 1.0 : 0.25 * b.mu_potential_fy;
+          const double upper = bounded ? (up.mu_potential_fy - b.mu_potential_fy) / k : 0.25 * b.mu_potential_fy;
           EXPECT_EQ(w.mu_potential_std, std::fmax(b.mu_potential_std, upper));
           EXPECT_GE(w.mu_potential_std, b.mu_potential_std);
           ++observable;
@@ -197,6 +200,7 @@ TEST(CharacteristicConfig, TableConfigIsTheInversionTheEstimatorUses) {
   const auto& sd = c.estimator.input_std;
   const tyre::InversionSigma sigma{sd.lateral_force, sd.aligning_moment, sd.wheel_load, sd.half_length};
   const tyre::InversionLimits limits{c.estimator.adhesion_min, c.estimator.adhesion_max, c.estimator.min_lateral_force};
+  const double k = c.estimator.upper_bound_sigmas;
   int observable = 0, differs_from_brush = 0;
   for (double fz : {2500.0, 4000.0, 6000.0}) {
     for (double fy = -4000.0; fy <= 4000.0; fy += 410.0) {
@@ -209,10 +213,10 @@ TEST(CharacteristicConfig, TableConfigIsTheInversionTheEstimatorUses) {
         EXPECT_EQ(w.mu_used, r.mu_used);
         if (w.observable) {
           EXPECT_EQ(w.mu_potential, r.mu_potential_fy);
-          const auto up = table.invert(fy, mz + std::copysign(1.0 * sigma.mz, mz), fz, a, 0.0, sigma, limits);
+          const auto up = table.invert(fy, mz + std::copysign(k * sigma.mz, mz), fz, a, 0.0, sigma, limits);
           const bool bounded = up.regime == tyre::InversionRegime::partial_sliding ||
                                up.regime == tyre::InversionRegime::full_sliding;
-          const double upper = bounded ? (up.mu_potential_fy - r.mu_potential_fy) / 1.0 : 0.25 * r.mu_potential_fy;
+          const double upper = bounded ? (up.mu_potential_fy - r.mu_potential_fy) / k : 0.25 * r.mu_potential_fy;
           EXPECT_EQ(w.mu_potential_std, std::fmax(r.mu_potential_std, upper));
           EXPECT_TRUE(std::isfinite(w.mu_potential) && w.mu_potential > 0.0);
           ++observable;

@@ -24,7 +24,7 @@ EstimatorConfig thesis_route(EstimatorConfig c) {
   c.estimator.lateral_force_split = LateralForceSplitMode::load;
   c.estimator.model_error = ModelErrorConfig{};
   // The synthetic drives carry no noise: a clean chain's sigma_Mz, so that a sample's upper end
-  // (one sigma longer trail, docs/method.md 6) stays bounded up to lambda 0.9 as it would with a
+  // (a trail upper_bound_sigmas sigma longer, docs/method.md 6) stays bounded up to lambda 0.9 as with a
   // good sensor; the bundled 4 N m leaves only a lower bound there.
   c.estimator.input_std.aligning_moment = 0.5;
   return c;

@@ -143,6 +143,9 @@ struct TuningConfig {
   LateralForceSplitMode lateral_force_split = LateralForceSplitMode::load;
   double mu_max = 1.6;                  // a fused value above this is physically impossible: never valid [-]
   double lower_bound_sigmas = 5.0;      // mu_potential_lower = mu_used - k sigma(mu_used) [-] (docs/method.md 6, "Bounds")
+  // A sample is a value only if a trail this many sigma_Mz longer still gives a finite mu; else a
+  // lower bound only (docs/method.md 6, "The upper end of a sample's interval") [-].
+  double upper_bound_sigmas = 1.75;
   InputStd input_std;
   ModelErrorConfig model_error;
   FusionConfig fusion;

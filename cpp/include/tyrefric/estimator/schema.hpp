@@ -88,7 +88,7 @@
   X(input_out_of_range, 6, fault, "non-finite input, outside a sensor/table range, bad geometry")                \
   X(wheel_load_out_of_range, 7, fault, "wheel load outside the calibrated range (or <= 0)")                      \
   X(half_length_extrapolated, 8, info, "contact-length table clamped")                                           \
-  X(outlier_rejected, 9, info, "the sample failed the fusion's gate or contradicts the estimate's trail")       \
+  X(outlier_rejected, 9, info, "the fusion's gate, or a trail contradicting the estimate since its last update")\
   X(fusion_reacquired, 10, info, "the fusion restarted at a persistent new level")                               \
   X(half_length_learned, 11, info, "a came from the online t0 learner")                                          \
   X(measurement_accepted, 12, info, "the fused estimate was updated")                                            \

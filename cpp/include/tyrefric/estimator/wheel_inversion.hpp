@@ -60,6 +60,7 @@ class WheelInversion {
   MomentSigmas sigmas(double fy, double mz) const noexcept;
 
   double adhesion_min_, adhesion_max_, min_lateral_force_, min_mu_used_;
+  double upper_sigmas_;  // how much longer a trail the upper end of a sample's mu allows [sigma_Mz]
   InputStd sigma_;
   ModelErrorConfig model_error_;
   double absolute_mz_;  // [N m] the absolute part of the Mz model error (unmodelled moments, reset state)
