@@ -425,9 +425,11 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
             if not blocked[i] and not sign_bad:
                 lower = max(0.0, mu_used - k_lower * used_std)
                 fusion[j].mean = max(fusion[j].mean, min(lower, mu_max))
-            if check == "rejected":
+            if outcome == "reopened" or check == "reopened":  # a fresh estimate: nothing contradicted
+                contradicted[j] = False
+            elif check == "rejected":
                 contradicted[j] = True
-            elif outcome in ("accepted", "reacquired", "reopened") or check == "reopened":
+            elif outcome in ("accepted", "reacquired"):
                 contradicted[j] = False
             trusted[j] = (not load_bad[i] and outcome != "rejected" and not contradicted[j]
                           and fusion[j].updates >= t["fusion"]["min_updates"]

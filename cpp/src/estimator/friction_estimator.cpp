@@ -118,7 +118,6 @@ void FrictionEstimator::reset() noexcept {
   for (Wheel& w : wheels_) {
     w.fusion.reset();
     w.learner.reset();
-    w.contradicted = false;
   }
   t_last_ = 0.0;
   started_ = false;
@@ -391,14 +390,11 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
     lower = std::fmax(0.0, inv.mu_used - config_.estimator.lower_bound_sigmas * inv.mu_used_std);
     w.fusion.raise_to(std::fmin(lower, config_.estimator.mu_max));
   }
-  // A contradiction stays until the fusion takes a value again (or re-opens): the held estimate
-  // is what the sample contradicted, and waiting for its sigma to grow kept a stale value valid
-  // (docs/method.md 6, "Trail residual").
+  // A contradiction stays until a later sample sets a level: waiting for the held value's sigma
+  // to grow kept it valid after a change (docs/method.md 6, "Trail residual").
+  const bool contradicted = w.fusion.contradicted();
   const bool updated = outcome == FusionOutcome::accepted || outcome == FusionOutcome::reacquired ||
                        outcome == FusionOutcome::reopened;
-  if (trail_check == FusionOutcome::rejected) w.contradicted = true;
-  else if (updated || trail_check == FusionOutcome::reopened) w.contradicted = false;
-  const bool contradicted = w.contradicted;
   if (outcome == FusionOutcome::rejected || contradicted) flags |= bit(Flag::outlier_rejected);
   if (outcome == FusionOutcome::reacquired) flags |= bit(Flag::fusion_reacquired);
   if (outcome == FusionOutcome::reopened || trail_check == FusionOutcome::reopened) flags |= bit(Flag::surface_change);

@@ -35,6 +35,7 @@ void FrictionFusion::reopen() noexcept {
   restart_trail_check();
   gated_time_ = gated_sum_ = gated_weight_ = 0.0;
   gated_count_ = 0;
+  contradicted_ = contradicted_now_ = false;
 }
 
 FusionOutcome FrictionFusion::check_trail(double dt, double normalised) noexcept {
@@ -59,6 +60,7 @@ FusionOutcome FrictionFusion::check_trail(double dt, double normalised) noexcept
   // not yet re-opened the estimate).
   const double k = config_.trail_contradiction_sigma;
   const bool contradicted = k > 0.0 && (std::fabs(normalised) > k || std::max(trail_up_, trail_down_) > k);
+  if (contradicted) contradicted_ = contradicted_now_ = true;
   return contradicted ? FusionOutcome::rejected : FusionOutcome::accepted;
 }
 
@@ -70,6 +72,19 @@ void FrictionFusion::raise_to(double lower_bound) noexcept {
 
 FusionOutcome FrictionFusion::step(double dt, bool has_measurement, double mu, double sigma,
                                    double model_sigma) noexcept {
+  const bool contradicted_now = contradicted_now_;
+  contradicted_now_ = false;
+  const FusionOutcome outcome = update(dt, has_measurement, mu, sigma, model_sigma);
+  // A level set by this sample clears an earlier contradiction, not one made by this sample.
+  if (!contradicted_now && (outcome == FusionOutcome::accepted || outcome == FusionOutcome::reacquired ||
+                            outcome == FusionOutcome::reopened)) {
+    contradicted_ = false;
+  }
+  return outcome;
+}
+
+FusionOutcome FrictionFusion::update(double dt, bool has_measurement, double mu, double sigma,
+                                     double model_sigma) noexcept {
   if (!(dt >= 0.0) || !std::isfinite(dt)) dt = 0.0;
   const double q = config_.process_noise_per_sqrt_s;
   variance_ = std::min(variance_ + q * q * dt, kMaxVariance);  // random-walk prediction

@@ -522,6 +522,30 @@ TEST(Fusion, TrailCheckSumsTheChangeOfTheResidualNotItsLevel) {
   for (int k = 0; k < 10; ++k) EXPECT_EQ(off.check_trail(0.01, 1.8), FusionOutcome::accepted);
 }
 
+TEST(Fusion, AContradictionHoldsUntilALaterSampleSetsALevel) {
+  // docs/method.md 6, "Trail residual": the contradiction concerns the held value, so it stays
+  // through samples that give no value and through a value taken on the contradicting sample.
+  FrictionFusion f = with_trail_check(2.0);
+  EXPECT_FALSE(f.contradicted());
+  EXPECT_EQ(f.check_trail(0.01, 3.0), FusionOutcome::rejected);  // |z| 3 > k 2 (first residual: no CUSUM)
+  EXPECT_EQ(f.step(0.01, true, 0.8, 0.05), FusionOutcome::accepted);  // a value on that same sample
+  EXPECT_TRUE(f.contradicted());
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_EQ(f.step(0.01, false, 0.0, 0.0), FusionOutcome::predicted_only) << k;
+    ASSERT_TRUE(f.contradicted()) << k;
+  }
+  // A residual within k (z 2: a change of -1 from the running mean 3, CUSUM 0.5) is not a level yet ...
+  EXPECT_EQ(f.check_trail(0.01, 2.0), FusionOutcome::accepted);
+  EXPECT_TRUE(f.contradicted());
+  // ... the value taken on that sample is.
+  EXPECT_EQ(f.step(0.01, true, 0.8, 0.05), FusionOutcome::accepted);
+  EXPECT_FALSE(f.contradicted());
+  // A reset starts a fresh estimate: nothing to contradict.
+  EXPECT_EQ(f.check_trail(0.01, 4.0), FusionOutcome::rejected);
+  f.reset();
+  EXPECT_FALSE(f.contradicted());
+}
+
 TEST(ClosedLoop, AChangeToATyreThatNoLongerSlidesMakesTheHeldEstimateUnknownAtOnce) {
   // docs/method.md 6, "Trail residual": converged at lambda 0.5, the left wheel's friction then
   // rises so far that it is almost fully adhering (lambda 0.98, beyond adhesion_max): its samples

@@ -98,8 +98,6 @@ class FrictionEstimator {
     geometry::CornerKinematics kinematics;
     FrictionFusion fusion;
     ZeroSlipTrailLearner learner;
-    // A sample's trail contradicted the held estimate and no sample has set a level since: unknown.
-    bool contradicted = false;
   };
   // One wheel's sample up to the inversion; the fusion runs after the left/right monitor has seen
   // both wheels (its flags can still block either).

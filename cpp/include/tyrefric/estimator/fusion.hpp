@@ -45,6 +45,11 @@ class FrictionFusion {
   // It never moves the mean.
   FusionOutcome check_trail(double dt, double normalised) noexcept;
 
+  // A trail contradicted the estimate (check_trail returned rejected) and no later sample has set
+  // a level since (an update by step, or a re-opening): what it contradicted is the held value,
+  // so that stays in doubt (docs/method.md 6, "Trail residual").
+  bool contradicted() const noexcept { return contradicted_; }
+
   double mean() const noexcept { return mean_; }
   double std() const noexcept;
   double time_since_update() const noexcept { return time_since_update_; }
@@ -63,7 +68,9 @@ class FrictionFusion {
   double trail_up_ = 0.0, trail_down_ = 0.0;  // ... on the trail residuals [sigma]
   double trail_mean_ = 0.0;                     // their running mean [sigma]
   bool trail_primed_ = false;
+  bool contradicted_ = false, contradicted_now_ = false;  // ... and on the sample being fused
   void reopen() noexcept;               // back to the prior's uncertainty, every detector restarted
+  FusionOutcome update(double dt, bool has_measurement, double mu, double sigma, double model_sigma) noexcept;
   void restart_trail_check() noexcept;
   int updates_ = 0, gated_count_ = 0;
 };
