@@ -69,18 +69,14 @@ def test_a_step_to_high_friction_does_not_leave_the_low_estimate_valid():
     assert _worst_valid_error_after_the_step(2.0) < 0.25
 
 
-def test_a_contradicted_hold_stays_unknown_until_a_sample_sets_a_level():
+def test_a_contradicted_hold_stays_unknown_until_a_sample_sets_a_level(tmp_path):
     # The same step with the truth tyre's own calibration and the bundled upper end: after the
     # change the samples are mostly full adhesion (no value), and those whose trail contradicts
     # the held 0.34 used to make only themselves unknown, so the held value was valid between
     # them until its sigma had grown (measured: 23 valid samples up to 0.62 off on the outer wheel
     # fr, 0.1-0.3 s after the change). The contradiction now holds until a sample is taken.
     tyre = TYRES / "pacejka2006_205_60R15_ltr05.tir"
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as work:
-        calibrated = accuracy.estimator_configs(tyre, pathlib.Path(work))["calibrated"]
-        config = tyrefric.load_config(calibrated)
+    config = tyrefric.load_config(accuracy.estimator_configs(tyre, tmp_path)["calibrated"])
     sim = simulate("change_low_to_high", accuracy.sim_config_for(tyre), seed=1, frames=False)
     results = tyrefric.Estimator(config).run(sim.sensors)
     t = results["t"].to_numpy()
