@@ -54,10 +54,6 @@ SPLIT_MIN = 0.3          # a surface mu difference left/right at least this is a
 # follow (docs/method.md 8, "A surface step is wrong for one sample"), are left out of the one
 # informational column max_abs_error_off_step; every other metric counts them [s].
 STEP_GRACE_S = 0.05
-# The truth's mu is interpolated onto the output samples, its surface mu held: the sample before a
-# surface change may already sit between the two levels. A step starts where mu moves this much
-# from one sample to the next [-].
-STEP_ONSET = 0.05
 
 #: Wear applied to a truth tyre after calibration: property-file scaling factors multiplied in
 #: (tyrefric.sim.truth_tyre.WORN_FACTORS: cornering stiffness -12 %, peak trail +15 %, residual torque +20 %).
@@ -328,10 +324,7 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
     changes = evaluation.surface_changes(truth, wheel)
     after_step = np.zeros(t.size, dtype=bool)
     for c in changes:
-        start = int(np.searchsorted(t, c))
-        while start > 1 and abs(mu_true[start - 1] - mu_true[start - 2]) >= STEP_ONSET:
-            start -= 1
-        after_step |= (t >= t[min(start, t.size - 1)]) & (t < c + STEP_GRACE_S)
+        after_step |= (t >= c) & (t < c + STEP_GRACE_S)
     err_off_step = np.abs(est - mu_true)[ok & ~after_step]
     ends = changes[1:] + [float(t[-1])]
     follow = [evaluation.detection_delay(t, est, valid, mu_true, c, tolerance=FOLLOW_TOLERANCE,
@@ -635,8 +628,7 @@ utilisation u = |Fy|/(mu Fz) >= {MIN_UTILISATION:g}. "Confidently wrong": valid 
 record ends or the next change). `worst_valid_error_any_u` is the worst valid error over all
 samples after {SKIP_S:g} s whatever the utilisation: what a user sees at low excitation, which the
 u >= {MIN_UTILISATION:g} metrics leave out. `worst_valid_error_off_step` is `worst_valid_error` without the
-samples in the first {1000 * STEP_GRACE_S:g} ms after a truth surface change (from the sample where the true mu starts
-to move), which no estimator that
+samples in the first {1000 * STEP_GRACE_S:g} ms after a truth surface change, which no estimator that
 reads the forces can follow (docs/method.md 8); it is information only: every other column
 counts them. `worst_lower_excess`: the largest amount by which the
 published `mu_potential_lower` exceeds the true mu (all samples after {SKIP_S:g} s; issue 12 asks for

@@ -105,19 +105,6 @@ def test_follow_time_of_a_surface_change():
     # leaves out the first STEP_GRACE_S = 50 ms after the change: 0.6 - 0.6 * 0.05 = 0.57 (to a sample).
     assert s["max_abs_error"] == pytest.approx(0.6)
     assert s["max_abs_error_off_step"] == pytest.approx(0.6 - 0.6 * accuracy.STEP_GRACE_S, abs=0.0061)
-    # The simulator interpolates the true mu onto its output samples while it holds the surface
-    # mu: the sample before the change may already lie between the levels. That sample is the
-    # step's too (the estimate there is 0.4, 0.3 off against a true 0.7).
-    before = int(np.searchsorted(t, 3.0)) - 1
-    for w in ("fl", "fr"):
-        truth.loc[before, f"mu_{w}"] = 0.7
-    s = accuracy.score(results, truth, "fl")
-    assert s["max_abs_error_off_step"] == pytest.approx(0.6 - 0.6 * accuracy.STEP_GRACE_S, abs=0.0061)
-    # A drift of the true mu smaller than STEP_ONSET (its load dependence) is no step: a valid
-    # error there still counts.
-    truth.loc[before, "mu_fl"] = 0.42
-    results.loc[before, "mu_potential_fl"] = 0.42 + 0.59
-    assert accuracy.score(results, truth, "fl")["max_abs_error_off_step"] == pytest.approx(0.59)
 
 
 def test_worn_tyre_multiplies_the_files_own_scaling_factors(tmp_path):

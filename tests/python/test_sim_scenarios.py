@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import pathlib
+
 import numpy as np
 import pytest
 
+from tyrefric import accuracy
 from tyrefric.sim.run import SENSOR_COLUMNS, simulate
+
+SEDAN = pathlib.Path(__file__).resolve().parents[1] / "data" / "tyres" / "Sedan_Pac02Tire.tir"
 
 DURATIONS = {"steady_high_mu": 3.0, "steady_low_mu": 3.0, "mu_split": 3.0, "ramp_high_to_low": 8.5}
 
@@ -82,6 +87,24 @@ def test_ramp_enters_low_mu_left_then_right_at_the_thesis_times(drives):
     assert (before["surface_mu_fl"] == 1.0).all() and (after["surface_mu_fl"] == 0.4).all()
     used_after = 0.5 * (after["mu_used_fl"] + after["mu_used_fr"])
     assert used_after.mean() == pytest.approx(0.4, abs=0.07)
+
+
+def test_truth_at_a_lane_edge_is_one_surface_not_a_mixture():
+    """The scorecard's output grid (200 Hz) does not fall on its integration steps (2 ms,
+    accuracy.STEP_S): a sample between the
+    two steps that straddle a lane edge must carry one surface's state, held like the surface mu,
+    not an interpolation of the two (which no tyre had). So mu / surface_mu (the tyre's own load
+    dependence) is continuous through every change and u = |Fy| / (mu Fz) holds at every sample."""
+    for drive in ("change_high_to_low", "change_low_to_high"):
+        truth = simulate(drive, accuracy.sim_config_for(SEDAN), duration_s=4.0).truth
+        for w in ("fl", "fr", "rl", "rr"):
+            surface = truth[f"surface_mu_{w}"].to_numpy()
+            assert np.abs(np.diff(surface)).max() >= 0.5, (drive, w)  # the change is in the record
+            ratio = truth[f"mu_{w}"].to_numpy() / surface
+            assert np.abs(np.diff(ratio)).max() < 0.01, (drive, w)
+            u = truth[f"fy_{w}"].abs() / (truth[f"mu_{w}"] * truth[f"fz_{w}"])
+            # 1e-4: linear interpolation of a ratio between 2 ms steps (a straddling sample was 0.6 off)
+            np.testing.assert_allclose(truth[f"utilisation_{w}"], u, rtol=1e-4, err_msg=f"{drive} {w}")
 
 
 def test_seeded_and_reproducible(tmp_path):

@@ -366,8 +366,19 @@ def simulate(scenario: Union[str, Scenario], config: Optional[SimConfig] = None,
         sensors[column] = sn.zero_order_hold(grid_ns, times, values)
     sensor_df = pd.DataFrame(sensors, columns=list(SENSOR_COLUMNS))
     truth_df = pd.DataFrame({k: np.interp(t, truth["t"], v) if k != "t" else t for k, v in truth.items()})
-    for w in WHEELS:  # a surface μ is a step: hold, do not interpolate across a lane edge
-        idx = np.clip(np.searchsorted(truth["t"], t, side="right") - 1, 0, None)
-        truth_df[f"surface_mu_{w}"] = truth[f"surface_mu_{w}"][idx]
+    # A surface μ is a step: hold, do not interpolate across a lane edge. Where an output sample
+    # falls between the two integration steps that straddle the edge, every quantity of that
+    # wheel (its μ, forces, utilisation) is held too, so the truth is the state of the surface
+    # the sample says it is on, not a mixture of two surfaces that no tyre ever had.
+    left = np.clip(np.searchsorted(truth["t"], t, side="right") - 1, 0, None)
+    right = np.minimum(left + 1, truth["t"].size - 1)
+    for w in WHEELS:
+        surface = truth[f"surface_mu_{w}"]
+        truth_df[f"surface_mu_{w}"] = surface[left]
+        straddles = surface[left] != surface[right]
+        if straddles.any():
+            for k in truth:
+                if k.endswith(f"_{w}"):
+                    truth_df.loc[straddles, k] = truth[k][left[straddles]]
     return SimResult(scenario=scenario, truth=truth_df, sensors=sensor_df, buses=frames, config=config, record=rec,
                      frames_encoded=frames_wanted, tie_rod_reset_force=baseline)
