@@ -213,7 +213,7 @@ def numpy_inversion(fy, mz, fz, a, t, upper_end=True):
 
 def numpy_trail_residual(fy, mz, fz, a, mu, mu_std, t):
     """The sample's trail against the brush's prediction at the estimate, normalised (docs/method.md 6,
-    "Trail residual"); None where there is no prediction."""
+    "Trail residual"), and that prediction [m]; None where there is no prediction."""
     sd, me = t["input_std"], t["model_error"]
     f = abs(fy)
     if f < t["min_lateral_force"] or f / fz < t["min_mu_used"] or not mu > 0.0:
@@ -230,7 +230,23 @@ def numpy_trail_residual(fy, mz, fz, a, mu, mu_std, t):
     d_a = -pred / a
     var = ((sig_mz / f) ** 2 + (d_f * sig_fy) ** 2 + (d_fz * sd["wheel_load"]) ** 2 + (d_a * sd["half_length"]) ** 2
            + (d_mu * mu_std) ** 2)
-    return (trail - pred) / math.sqrt(var) if var > 0.0 else None
+    return ((trail - pred) / math.sqrt(var), pred) if var > 0.0 else None
+
+
+def numpy_estimate_upper_end(fy, fz, a, trail, t):
+    """The samples' mean trail, as it is and k model sigmas of Mz longer (docs/method.md 6, "The
+    estimate's upper end"): (bounded, the estimate's model sigma there)."""
+    mz = -trail * fy
+    if not trail > 0.0:
+        return True, 0.0
+    me = t["model_error"]
+    mod_mz = math.hypot(me["trail_relative"] * abs(mz), math.hypot(me["aligning_moment"], me["reset_moment"]))
+    k = t["model_upper_bound_sigmas"]
+    at = numpy_inversion(fy, mz, fz, a, t, upper_end=False)
+    up = numpy_inversion(fy, mz + math.copysign(k * mod_mz, mz), fz, a, t, upper_end=False)
+    if not (at[1] > 0.0 and up[1] > 0.0):  # full adhesion (or no trail): no sliding at all
+        return False, 0.0
+    return True, max(0.0, (up[1] - at[1]) / k)
 
 
 def numpy_yaw_acceleration(t, r, cutoff_hz):
@@ -390,6 +406,8 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
     fusion = [_Fusion(t["fusion"]), _Fusion(t["fusion"])]
     trusted = [False, False]
     contradicted = [False, False]  # a trail contradiction holds until a sample is taken (docs/method.md 6)
+    offset = [None, None]  # running mean of the samples' trail less the estimate's prediction [m]
+    kappa_offset = lambda dt: -math.expm1(-dt / t["fusion"]["follow_time_s"])  # noqa: E731
     wheels = ("fl", "fr")
     out = {f"{k}_{w}": np.empty(n) for k in ("mz_tyre", "fy", "adhesion_fraction", "mu_potential_fy",
                                              "mu_potential", "mu_potential_std") for w in wheels}
@@ -415,13 +433,29 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
             mirror = -1.0 if j else 1.0
             lam, mu_fy, mu, sigma, model, mu_used, used_std, sign_bad = numpy_inversion(
                 mirror * fy, mirror * mz, fz[w][i], a, t)
-            check = "none"
+            check, residual = "none", None
             if not blocked[i] and not sign_bad:
-                z = numpy_trail_residual(mirror * fy, mirror * mz, fz[w][i], a, fusion[j].mean, fusion[j].std(), t)
-                if z is not None:
-                    check = fusion[j].check_trail(dt, z)
-            outcome = fusion[j].step(dt, not blocked[i] and mu is not None and mu <= mu_max + 3.0 * sigma, mu, sigma,
-                                     model)
+                residual = numpy_trail_residual(mirror * fy, mirror * mz, fz[w][i], a, fusion[j].mean,
+                                                fusion[j].std(), t)
+                if residual is not None:
+                    check = fusion[j].check_trail(dt, residual[0])
+            if check == "reopened":
+                offset[j] = None
+            if residual is not None and fusion[j].updates > 0:
+                r = -mz / fy - residual[1]
+                offset[j] = r if offset[j] is None else offset[j] + kappa_offset(dt) * (r - offset[j])
+            value = not blocked[i] and mu is not None and mu <= mu_max + 3.0 * sigma
+            unbounded = False
+            if value and residual is not None and offset[j] is not None and t["model_upper_bound_sigmas"] > 0.0:
+                bounded, e_std = numpy_estimate_upper_end(mirror * fy, fz[w][i], a, residual[1] + offset[j], t)
+                if not bounded:  # the estimate is not bounded at this excitation: unknown
+                    value, unbounded = False, True
+                else:
+                    model = max(model, e_std)
+                    sigma = max(sigma, model)
+            outcome = fusion[j].step(dt, value, mu, sigma, model)
+            if outcome in ("reopened", "reacquired"):
+                offset[j] = None
             if not blocked[i] and not sign_bad:
                 lower = max(0.0, mu_used - k_lower * used_std)
                 fusion[j].mean = max(fusion[j].mean, min(lower, mu_max))
@@ -431,7 +465,7 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
                 contradicted[j] = True
             elif outcome in ("accepted", "reacquired"):
                 contradicted[j] = False
-            trusted[j] = (not load_bad[i] and outcome != "rejected" and not contradicted[j]
+            trusted[j] = (not load_bad[i] and outcome != "rejected" and not contradicted[j] and not unbounded
                           and fusion[j].updates >= t["fusion"]["min_updates"]
                           and fusion[j].std() <= max_std and fusion[j].mean <= mu_max)
             out[f"mz_tyre_{w}"][i], out[f"fy_{w}"][i], out[f"adhesion_fraction_{w}"][i] = mz, fy, lam

@@ -388,7 +388,7 @@ py::dict config_dict(const EstimatorConfig& c) {
   est["min_mu_used"] = e.min_mu_used, est["min_lateral_force"] = e.min_lateral_force;
   est["yaw_acceleration_cutoff_hz"] = e.yaw_acceleration_cutoff_hz, est["signal_timeout_s"] = e.signal_timeout_s;
   est["mu_max"] = e.mu_max, est["lower_bound_sigmas"] = e.lower_bound_sigmas;
-  est["upper_bound_sigmas"] = e.upper_bound_sigmas;
+  est["upper_bound_sigmas"] = e.upper_bound_sigmas, est["model_upper_bound_sigmas"] = e.model_upper_bound_sigmas;
   {
     const auto& vl = e.vertical_load_moment;
     est["vertical_load_moment"] = vl.mode == geometry::VerticalLoadMoment::none       ? "none"

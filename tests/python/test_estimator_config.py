@@ -15,7 +15,8 @@ from tyrefric.config import read_document, to_toml
 
 # Keys of the bundled file that may be left out (docs/config.md; same list as the C++ test).
 OPTIONAL_KEYS = {"tyre.name", "estimator.vertical_load_moment", "estimator.lateral_force_split", "estimator.mu_max",
-                 "estimator.lower_bound_sigmas", "estimator.upper_bound_sigmas", "estimator.model_error.lateral_force_relative",
+                 "estimator.lower_bound_sigmas", "estimator.upper_bound_sigmas", "estimator.model_upper_bound_sigmas",
+                 "estimator.model_error.lateral_force_relative",
                  "estimator.model_error.trail_relative", "estimator.model_error.aligning_moment_nm",
                  "estimator.fusion.change_drift_sigma", "estimator.fusion.change_threshold_sigma",
                  "estimator.fusion.min_updates", "estimator.fusion.trail_contradiction_sigma",

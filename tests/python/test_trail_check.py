@@ -48,6 +48,8 @@ def _worst_valid_error_after_the_step(contradiction: float) -> float:
     # The check on its own: with a sample's upper end at one sigma, as when the check was built
     # (the bundled 1.75 already keeps the held value from surviving here, test_upper_bound.py).
     doc["estimator"]["upper_bound_sigmas"] = 1.0
+    # ... and without the estimate's upper end (at 1.25 it also makes the held value unknown).
+    doc["estimator"]["model_upper_bound_sigmas"] = 0.0
     # An estimator blind to the car's toe and compliance steer (their split error lowers the low
     # estimate before the step, so that it is held valid into the new surface without the check).
     doc["steering"]["toe_in_rad"] = 0.0
@@ -88,6 +90,7 @@ def test_a_contradicted_hold_stays_unknown_until_a_sample_sets_a_level(tmp_path)
     assert (mu[after] > 0.9).all()
     assert valid.sum() == 0 or error[valid].max() <= 0.15
     # Not by being unknown throughout: on the mu 0.4 part before the change it is valid on about
-    # half the samples after 2 s (measured 0.51; 0.71 with no contradiction check at all).
+    # a quarter of the samples after 2 s (measured 0.24; 0.51 without the estimate's upper end,
+    # whose model sigma there, mostly the reset state's, reaches no sliding: docs/method.md 6).
     before = (t > 2.0) & (t < changed)
-    assert evaluation.valid_mask(results, "fr")[before].mean() > 0.4
+    assert evaluation.valid_mask(results, "fr")[before].mean() > 0.15

@@ -276,6 +276,7 @@ TuningConfig read_tuning(TableReader r) {
   t.mu_max = r.number_in_or("mu_max", 0.1, 10.0, 1.6);
   t.lower_bound_sigmas = r.number_in_or("lower_bound_sigmas", 0.0, 10.0, 5.0);
   t.upper_bound_sigmas = r.number_in_or("upper_bound_sigmas", 0.1, 10.0, 1.75);
+  t.model_upper_bound_sigmas = r.number_in_or("model_upper_bound_sigmas", 0.0, 10.0, 1.25);
   if (auto m = r.table_if("model_error")) {
     t.model_error.lateral_force_relative = m->number_in_or("lateral_force_relative", 0.0, 1.0, 0.0);
     t.model_error.trail_relative = m->number_in_or("trail_relative", 0.0, 1.0, 0.0);

@@ -117,6 +117,8 @@ void FrictionEstimator::reset() noexcept {
   monitors_.reset();
   for (Wheel& w : wheels_) {
     w.fusion.reset();
+    w.trail_offset = 0.0;
+    w.trail_offset_primed = false;
     w.learner.reset();
   }
   t_last_ = 0.0;
@@ -372,15 +374,39 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   // samples whose trail is too long to invert, which say the most against a low estimate.
   constexpr std::uint32_t kTrailRegimes = bit(Flag::insufficient_excitation) | bit(Flag::trail_above_adhesion_limit);
   FusionOutcome trail_check = FusionOutcome::predicted_only;
+  TrailResidual r;
   if ((flags & blocking_flags_ & ~kTrailRegimes) == 0 && m.valid) {
-    const TrailResidual r = inversion_.trail_residual(stage.mirror * fy, stage.mirror * m.tyre, fz, a,
-                                                      w.fusion.mean(), w.fusion.std(), inv);
+    r = inversion_.trail_residual(stage.mirror * fy, stage.mirror * m.tyre, fz, a, w.fusion.mean(), w.fusion.std(),
+                                  inv);
     if (r.valid) trail_check = w.fusion.check_trail(dt, r.normalised);
   }
+  if (trail_check == FusionOutcome::reopened) w.trail_offset_primed = false;
+  if (r.valid && w.fusion.updates() > 0) {
+    const double kappa = -std::expm1(-dt / config_.estimator.fusion.follow_time_s);
+    w.trail_offset = w.trail_offset_primed ? w.trail_offset + kappa * (r.residual - w.trail_offset) : r.residual;
+    w.trail_offset_primed = true;
+  }
   // A sample whose upper end is unbounded says only "at least": no value for the fusion.
-  const FusionOutcome outcome = w.fusion.step(dt, observable && plausible && inv.upper_bounded, inv.mu_potential,
-                                              inv.mu_potential_std,
-                                              inv.mu_potential_model_std);
+  bool value = observable && plausible && inv.upper_bounded;
+  // Nor one that is bounded only thanks to its own noise: read where the samples lie (their mean
+  // trail at this Fy and Fz), an error they all share may make it no sliding at all. Then the
+  // estimate is not bounded at this excitation and is unknown; otherwise that distance is its
+  // model sigma here (docs/method.md 6, "The estimate's upper end").
+  double sample_std = inv.mu_potential_std, model_std = inv.mu_potential_model_std;
+  bool estimate_unbounded = false;
+  if (value && r.valid && w.trail_offset_primed && config_.estimator.model_upper_bound_sigmas > 0.0) {
+    const EstimateUpperEnd e = inversion_.estimate_upper_end(stage.mirror * fy, fz, a, r.predicted + w.trail_offset);
+    if (!e.bounded) {
+      value = false;
+      estimate_unbounded = true;
+      flags |= bit(Flag::insufficient_excitation);
+    } else {
+      model_std = std::fmax(model_std, e.std);
+      sample_std = std::fmax(sample_std, model_std);
+    }
+  }
+  const FusionOutcome outcome = w.fusion.step(dt, value, inv.mu_potential, sample_std, model_std);
+  if (outcome == FusionOutcome::reopened || outcome == FusionOutcome::reacquired) w.trail_offset_primed = false;
   // Bounds (docs/method.md 6): mu >= mu_used, so mu_used - k sigma is a lower bound from this sample
   // alone; the fused estimate is lifted to it. Only from a sample the monitors trust.
   constexpr std::uint32_t kBoundBlocking = bit(Flag::low_speed) | bit(Flag::stale_input) |
@@ -406,7 +432,7 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   // are being gated out (a change or a fault: either way the held value is in doubt).
   // And not before min_updates samples have been taken since the estimate (re)started: a few
   // samples (often a noise-made full-sliding one at the start) must not make it valid.
-  if ((flags & fault_flags_) != 0 || outcome == FusionOutcome::rejected || contradicted ||
+  if ((flags & fault_flags_) != 0 || outcome == FusionOutcome::rejected || contradicted || estimate_unbounded ||
       w.fusion.updates() < config_.estimator.fusion.min_updates ||
       !(w.fusion.std() <= config_.estimator.monitors.max_valid_std) ||
       !(w.fusion.mean() <= config_.estimator.mu_max)) {

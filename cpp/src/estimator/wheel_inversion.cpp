@@ -13,6 +13,7 @@ WheelInversion::WheelInversion(const EstimatorConfig& config)
     : adhesion_min_(config.estimator.adhesion_min), adhesion_max_(config.estimator.adhesion_max),
       min_lateral_force_(config.estimator.min_lateral_force), min_mu_used_(config.estimator.min_mu_used),
       upper_sigmas_(config.estimator.upper_bound_sigmas),
+      model_upper_sigmas_(config.estimator.model_upper_bound_sigmas),
       sigma_(config.estimator.input_std), model_error_(config.estimator.model_error),
       absolute_mz_(std::hypot(config.estimator.model_error.aligning_moment, config.estimator.model_error.reset_moment)),
       characteristic_(make_characteristic(config.tyre)) {}
@@ -48,8 +49,32 @@ TrailResidual WheelInversion::trail_residual(double fy, double mz, double fz, do
   const double d_a = characteristic_.kind() == tyre::TyreCharacteristic::Kind::brush ? -p.trail / half_length : 0.0;
   const double variance = std::pow(d_mz * sample.mz_std, 2) + std::pow(d_f * sample.fy_std, 2) + std::pow(d_fz * sigma_.wheel_load, 2) +
                           std::pow(d_a * sigma_.half_length, 2) + std::pow(d_mu * mu_std, 2);
+  out.predicted = p.trail;
+  out.residual = t - p.trail;
   out.normalised = variance > 0.0 ? (t - p.trail) / std::sqrt(variance) : 0.0;
   out.valid = variance > 0.0 && std::isfinite(out.normalised);
+  return out;
+}
+
+EstimateUpperEnd WheelInversion::estimate_upper_end(double fy, double fz, double half_length,
+                                                    double trail) const noexcept {
+  EstimateUpperEnd out;
+  const double mz = -trail * fy;  // t = -Mz/Fy
+  if (!std::isfinite(mz) || !std::isfinite(fz) || fz <= 0.0 || !(trail > 0.0)) return out;
+  const tyre::InversionSigma none{0.0, 0.0, 0.0, 0.0};
+  const tyre::InversionLimits limits{adhesion_min_, adhesion_max_, min_lateral_force_};
+  const auto sliding = [](const tyre::InversionResult& r) {
+    return (r.regime == tyre::InversionRegime::partial_sliding || r.regime == tyre::InversionRegime::full_sliding) &&
+           std::isfinite(r.mu_potential_fy);
+  };
+  const tyre::InversionResult at = characteristic_.invert(fy, mz, fz, half_length, 0.0, none, limits);
+  if (at.regime == tyre::InversionRegime::invalid_input || at.regime == tyre::InversionRegime::inconsistent_sign) {
+    return out;
+  }
+  const double longer = mz + std::copysign(model_upper_sigmas_ * sigmas(fy, mz).model_mz, mz);
+  const tyre::InversionResult up = characteristic_.invert(fy, longer, fz, half_length, 0.0, none, limits);
+  out.bounded = sliding(at) && sliding(up);
+  if (out.bounded) out.std = std::fmax(0.0, (up.mu_potential_fy - at.mu_potential_fy) / model_upper_sigmas_);
   return out;
 }
 

@@ -268,3 +268,52 @@ TEST(CharacteristicConfig, TrailResidualIsItsClosedFormWithTheSamplesSigmas) {
   }
   EXPECT_EQ(compared, 6);
 }
+
+// The estimate's upper end (docs/method.md 6): the mean trail t and t + k sigma_model(Mz)/|Fy|
+// through the brush's closed form t/a = l^3 / (1 + l + l^2), mu = |Fy| / (Fz (1 - l^3)), with l
+// found here by bisection (not the inversion's Newton). Unbounded where the longer trail is
+// beyond a/3 or its l above adhesion_max; std = (mu(longer) - mu(t)) / k.
+TEST(CharacteristicConfig, EstimateUpperEndIsTheBrushClosedFormAtTheModelSigma) {
+  EstimatorConfig c = load_config(kDefault);
+  c.estimator.model_error = ModelErrorConfig{0.06, 0.05, 1.0, 2.9};
+  const WheelInversion inversion(c);
+  const auto& me = c.estimator.model_error;
+  const double k = c.estimator.model_upper_bound_sigmas, l_max = c.estimator.adhesion_max;
+  ASSERT_EQ(k, 1.25);  // the bundled file's (docs/config.md)
+  const auto ratio = [](double l) { return l * l * l / (1.0 + l + l * l); };
+  const auto solve = [&](double rho) {
+    double lo = 0.0, hi = 1.0;
+    for (int i = 0; i < 200; ++i) (ratio(0.5 * (lo + hi)) < rho ? lo : hi) = 0.5 * (lo + hi);
+    return 0.5 * (lo + hi);
+  };
+  int bounded = 0, unbounded = 0;
+  for (double fz : {2500.0, 4000.0, 6000.0}) {
+    for (double fy : {-3000.0, -900.0, 700.0, 2600.0}) {
+      for (double l = 0.1; l < 0.92; l += 0.04) {
+        const double a = 0.05, trail = a * ratio(l), f = std::fabs(fy), mz = -trail * fy;
+        const double model = std::hypot(me.trail_relative * std::fabs(mz), std::hypot(me.aligning_moment, me.reset_moment));
+        const double rho_up = (trail + k * model / f) / a;
+        const EstimateUpperEnd e = inversion.estimate_upper_end(fy, fz, a, trail);
+        const double l_up = rho_up < 1.0 / 3.0 ? solve(rho_up) : 1.0;
+        if (l_up > l_max) {
+          EXPECT_FALSE(e.bounded) << fz << " " << fy << " " << l;
+          ++unbounded;
+          continue;
+        }
+        ASSERT_TRUE(e.bounded) << fz << " " << fy << " " << l;
+        const double mu = f / (fz * (1.0 - l * l * l)), mu_up = f / (fz * (1.0 - l_up * l_up * l_up));
+        EXPECT_NEAR(e.std, (mu_up - mu) / k, 1e-7) << fz << " " << fy << " " << l;
+        EXPECT_GT(e.std, 0.0);
+        ++bounded;
+      }
+    }
+  }
+  EXPECT_GT(bounded, 200);   // both sides of the verdict are exercised (228 and 24 of 252)
+  EXPECT_GT(unbounded, 20);
+  // Nothing to read (no trail, or a trail of the wrong sign): no verdict.
+  for (double trail : {0.0, -0.01}) {
+    const EstimateUpperEnd e = inversion.estimate_upper_end(1500.0, 4000.0, 0.05, trail);
+    EXPECT_TRUE(e.bounded);
+    EXPECT_EQ(e.std, 0.0);
+  }
+}

@@ -26,7 +26,8 @@ const std::string kDbcDir = std::string(TYREFRIC_SOURCE_DIR) + "/python/tyrefric
 // Keys of the bundled file that may be left out (documented as optional in docs/config.md).
 const std::set<std::string> kOptionalKeys = {
     "tyre.name", "estimator.vertical_load_moment", "estimator.lateral_force_split", "estimator.mu_max",
-    "estimator.lower_bound_sigmas", "estimator.upper_bound_sigmas", "estimator.model_error.lateral_force_relative",
+    "estimator.lower_bound_sigmas", "estimator.upper_bound_sigmas", "estimator.model_upper_bound_sigmas",
+    "estimator.model_error.lateral_force_relative",
     "estimator.model_error.trail_relative", "estimator.model_error.aligning_moment_nm",
     "estimator.fusion.change_drift_sigma", "estimator.fusion.change_threshold_sigma", "estimator.fusion.min_updates",
     "estimator.fusion.trail_contradiction_sigma", "steering.toe_in_rad", "steering.compliance_steer_rad_per_n"};

@@ -146,6 +146,10 @@ struct TuningConfig {
   // A sample is a value only if a trail this many sigma_Mz longer still gives a finite mu; else a
   // lower bound only (docs/method.md 6, "The upper end of a sample's interval") [-].
   double upper_bound_sigmas = 1.75;
+  // The fused estimate is a value only while its samples' mean trail, this many model-error
+  // sigma_Mz longer, still gives a finite mu; its sigma is at least the distance over k
+  // (docs/method.md 6, "The estimate's upper end") [-]. 0 turns the check off.
+  double model_upper_bound_sigmas = 1.25;
   InputStd input_std;
   ModelErrorConfig model_error;
   FusionConfig fusion;

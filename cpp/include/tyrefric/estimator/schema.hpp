@@ -79,7 +79,9 @@
 // `regime` (not observable on this sample: blocks the fusion, not a fault), `fault` (blocks,
 // and the fused estimate becomes "unknown": estimate_invalid).
 #define TYREFRIC_FLAGS(X)                                                                                        \
-  X(insufficient_excitation, 0, regime, "lambda > lambda_max, mu_used or |Fy| too small: not observable")        \
+  X(insufficient_excitation, 0, regime,                                                                          \
+    "lambda > lambda_max, mu_used or |Fy| too small, or the estimate unbounded above at this excitation: "       \
+    "not observable")                                                                                            \
   X(full_sliding, 1, info, "lambda < lambda_min: mu_potential = mu_used (Fy route only)")                       \
   X(inconsistent_sign, 2, regime, "t < 0: Mz does not oppose the slip; sample rejected")                         \
   X(trail_above_adhesion_limit, 3, regime, "t/a > 1/3: lambda clamped to 1, not observable")                     \

@@ -40,7 +40,15 @@ struct WheelInversionResult {
 // (docs/method.md 6, "Trail residual").
 struct TrailResidual {
   double normalised = 0.0;  // (t - T(|Fy|/(mu Fz); Fz, mu)) / its sigma [-]
+  double predicted = 0.0;   // T [m]
+  double residual = 0.0;    // t - T [m]
   bool valid = false;       // false: no prediction at this mu (out of the model's reach)
+};
+
+// The fused estimate read where its samples lie (docs/method.md 6, "The estimate's upper end").
+struct EstimateUpperEnd {
+  bool bounded = true;  // false: the mean trail k model sigmas longer is no sliding at all
+  double std = 0.0;     // the distance from the mean trail's mu to that trail's, over k [-]
 };
 
 class WheelInversion {
@@ -50,6 +58,12 @@ class WheelInversion {
   // `sample` is invert()'s result for the same fy, mz, fz: its sigmas are reused, not recomputed.
   TrailResidual trail_residual(double fy, double mz, double fz, double half_length, double mu, double mu_std,
                                const WheelInversionResult& sample) const noexcept;
+  // The samples' mean trail (m) at this Fy and Fz, inverted as it is and k model-error sigmas of
+  // Mz longer (k = model_upper_bound_sigmas). Averaging removes the samples' noise, not a model
+  // error that all of them share (the characteristic's trail, the piezo reset state), so the
+  // estimate they make is a value only while that longer trail still gives a finite mu. Nothing
+  // to read (bad input, a trail of the wrong sign): bounded, std 0.
+  EstimateUpperEnd estimate_upper_end(double fy, double fz, double half_length, double trail) const noexcept;
   // The characteristic the wheel is inverted with (its force curve, if any, also shapes the split).
   const tyre::TyreCharacteristic& characteristic() const noexcept { return characteristic_; }
 
@@ -61,6 +75,7 @@ class WheelInversion {
 
   double adhesion_min_, adhesion_max_, min_lateral_force_, min_mu_used_;
   double upper_sigmas_;  // how much longer a trail the upper end of a sample's mu allows [sigma_Mz]
+  double model_upper_sigmas_;  // ... and of the estimate's [model-error sigma_Mz]
   InputStd sigma_;
   ModelErrorConfig model_error_;
   double absolute_mz_;  // [N m] the absolute part of the Mz model error (unmodelled moments, reset state)
