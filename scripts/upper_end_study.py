@@ -46,10 +46,8 @@ def _job(args):
     for wheel in ("fl", "fr"):
         s = accuracy.score(results, sim.truth, wheel)
         mu = evaluation.truth_at(sim.truth, t, "mu", wheel)
-        off_step = np.ones(t.size, dtype=bool)
-        for c in evaluation.surface_changes(sim.truth, wheel):
-            off_step &= ~((t >= c) & (t < c + accuracy.STEP_GRACE_S))
-        valid = evaluation.valid_mask(results, wheel) & (t >= t[0] + accuracy.SKIP_S) & off_step
+        valid = (evaluation.valid_mask(results, wheel) & (t >= t[0] + accuracy.SKIP_S)
+                 & ~accuracy.after_step(sim.truth, t, wheel))
         wrong = valid & (np.abs(results[f"mu_potential_{wheel}"].to_numpy() - mu) > accuracy.WRONG_THRESHOLD)
         rows.append((seed, s["coverage"], s["p95_abs_error"], int(wrong.sum())))
     return rows

@@ -307,6 +307,14 @@ class Job:
     chain: Optional[str] = None        # CHAIN_VARIANTS name (None: the realistic car, no "chain" column)
 
 
+def after_step(truth: pd.DataFrame, t: np.ndarray, wheel: str) -> np.ndarray:
+    """The samples in the first STEP_GRACE_S after each of the wheel's truth surface changes."""
+    mask = np.zeros(t.size, dtype=bool)
+    for c in evaluation.surface_changes(truth, wheel):
+        mask |= (t >= c) & (t < c + STEP_GRACE_S)
+    return mask
+
+
 def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, object]:
     """The scorecard metrics of one wheel (see the module doc)."""
     t = results["t"].to_numpy(dtype=float)
@@ -322,10 +330,7 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
     err_any_u = np.abs(est - mu_true)[settled & valid]
     nan = float("nan")
     changes = evaluation.surface_changes(truth, wheel)
-    after_step = np.zeros(t.size, dtype=bool)
-    for c in changes:
-        after_step |= (t >= c) & (t < c + STEP_GRACE_S)
-    err_off_step = np.abs(est - mu_true)[ok & ~after_step]
+    err_off_step = np.abs(est - mu_true)[ok & ~after_step(truth, t, wheel)]
     ends = changes[1:] + [float(t[-1])]
     follow = [evaluation.detection_delay(t, est, valid, mu_true, c, tolerance=FOLLOW_TOLERANCE,
                                          hold_s=FOLLOW_HOLD_S, t_end=e) for c, e in zip(changes, ends)]

@@ -67,27 +67,20 @@ def _outer_wheel_on_high_mu(document, seed, **levels):
     return float(error[on_high].max()) if on_high.any() else 0.0, int(valid.sum())
 
 
-def test_a_one_sigma_upper_end_is_confidently_wrong_where_the_bundled_one_is_not(calibrated):
-    # One sigma: the samples whose Mz noise happened to be low read about 0.45 with a bounded upper
-    # end and make a valid estimate (seed 1: 0.54 off, 196 valid samples more than 0.15 off) ...
-    worst_one_sigma, _ = _outer_wheel_on_high_mu(calibrated, 1, upper_bound_sigmas=1.0)
-    assert worst_one_sigma > 0.3
-    # ... the bundled level leaves them lower bounds: nothing valid more than 0.15 off (measured:
-    # nothing valid on mu 0.95 at all), and the wheel is still valid on the drive's mu 0.4 part
-    # (measured 865 samples).
-    worst, valid = _outer_wheel_on_high_mu(calibrated, 1)
-    assert worst <= 0.15
-    assert valid > 500
-
-
-def test_an_estimate_bounded_only_by_its_samples_noise_is_unknown(calibrated):
-    # Seed 3: the samples whose noise was low enough to be values read 0.40-0.44, the fused sigma
-    # hovers at max_valid_std. Read where all samples lie, their mean trail is about 5 N m from no
-    # sliding at all. Without the estimate's upper end (0: off) 66 valid samples are more than 0.15
-    # off, 0.55 at worst ...
-    worst_without, _ = _outer_wheel_on_high_mu(calibrated, 3, model_upper_bound_sigmas=0.0)
-    assert worst_without > 0.3
-    # ... with the bundled 1.25 none is valid on mu 0.95, and the mu 0.4 part still is (measured 852).
-    worst, valid = _outer_wheel_on_high_mu(calibrated, 3)
+# Each upper end on its own is not enough:
+# - seed 1, the sample's at one sigma: the samples whose Mz noise happened to be low read about
+#   0.45 with a bounded upper end and make a valid estimate (0.54 off; 196 valid samples more than
+#   0.15 off before the estimate's upper end, 11 with it);
+# - seed 3, the estimate's off: the samples that are values read 0.40-0.44 while the fused sigma
+#   hovers at max_valid_std; read where all samples lie, their mean trail is about 5 N m from no
+#   sliding at all (66 valid samples more than 0.15 off, 0.55 at worst).
+# With both bundled levels nothing valid is more than 0.15 off on mu 0.95 (measured: nothing
+# valid there at all), and the wheel is still valid on the drive's mu 0.4 part (865 / 852 samples).
+@pytest.mark.parametrize("seed, weaker", [(1, {"upper_bound_sigmas": 1.0}), (3, {"model_upper_bound_sigmas": 0.0})],
+                         ids=["sample_one_sigma", "estimate_off"])
+def test_a_weaker_upper_end_is_confidently_wrong_where_the_bundled_ones_are_not(calibrated, seed, weaker):
+    worst_weaker, _ = _outer_wheel_on_high_mu(calibrated, seed, **weaker)
+    assert worst_weaker > 0.3
+    worst, valid = _outer_wheel_on_high_mu(calibrated, seed)
     assert worst <= 0.15
     assert valid > 500
