@@ -26,13 +26,14 @@ from tyrefric.sim.run import simulate
 
 
 def _parse_set(text: str):
+    """KEY=NUMBER as (key, number); raises ValueError with the one line to print."""
     key, sep, value = text.partition("=")
     if not sep or not key:
-        raise argparse.ArgumentTypeError(f"--set {text!r}: expected KEY=NUMBER")
+        raise ValueError(f"--set {text!r}: expected KEY=NUMBER")
     try:
         return key, float(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--set {key}: expected a number, got {value!r}") from None
+        raise ValueError(f"--set {key}: expected a number, got {value!r}") from None
 
 
 def _job(args):
@@ -56,7 +57,7 @@ def _job(args):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="1,2,3", help="comma-separated noise seeds")
-    parser.add_argument("--set", dest="levels", type=_parse_set, action="append", default=[],
+    parser.add_argument("--set", dest="levels", action="append", default=[],
                         help="an [estimator] key and its number, e.g. model_upper_bound_sigmas=1.0")
     args = parser.parse_args(argv)
     try:
@@ -64,7 +65,11 @@ def main(argv=None) -> int:
     except ValueError:
         print(f"--seeds: expected comma-separated integers, got {args.seeds!r}", file=sys.stderr)
         return 2
-    levels = dict(args.levels)
+    try:
+        levels = dict(_parse_set(text) for text in args.levels)
+    except ValueError as e:
+        print(e, file=sys.stderr)
+        return 2
     tyres = sorted(accuracy.default_tyre_dir().glob("*.tir"))
     with tempfile.TemporaryDirectory() as tmp:
         configs = {t: accuracy.estimator_configs(t, pathlib.Path(tmp) / t.stem)["calibrated"] for t in tyres}
