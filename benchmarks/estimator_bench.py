@@ -277,25 +277,28 @@ class _Fusion:
         self.f = f
         self.mean, self.var, self.model, self.gated = f["initial_mu"], f["initial_std"] ** 2, 0.0, [0.0, 0.0, 0.0]
         self.cusum, self.primed, self.updates, self.gated_count = [0.0, 0.0], False, 0, 0
-        self.trail, self.trail_mean, self.trail_primed = [0.0, 0.0], 0.0, False
+        self.trail, self.trail_mean, self.trail_primed, self.trail_offset = [0.0, 0.0], 0.0, False, 0.0
 
     def reopen(self):
         f = self.f
         self.var, self.model, self.primed, self.updates = max(self.var, f["initial_std"] ** 2), 0.0, False, 0
         self.cusum[:], self.trail[:], self.trail_mean, self.trail_primed = [0.0, 0.0], [0.0, 0.0], 0.0, False
+        self.trail_offset = 0.0
         self.gated[:] = [0.0, 0.0, 0.0]
         self.gated_count = 0
 
-    def check_trail(self, dt, z):
-        """The trail check (docs/method.md 6): "none", "accepted", "rejected" or "reopened"."""
+    def check_trail(self, dt, z, residual=0.0):
+        """The trail check (docs/method.md 6): "none", "accepted", "rejected" or "reopened". Also the
+        running mean of the residuals in metres, where the samples lie ("The estimate's upper end")."""
         f = self.f
         if self.updates == 0:
             return "none"
         gate = f["outlier_gate_sigma"]
         change = z - self.trail_mean if self.trail_primed else 0.0
         zc = min(max(z, -gate), gate)
-        self.trail_mean = self.trail_mean - math.expm1(-dt / f["follow_time_s"]) * (zc - self.trail_mean) \
-            if self.trail_primed else zc
+        kappa = -math.expm1(-dt / f["follow_time_s"])
+        self.trail_mean = self.trail_mean + kappa * (zc - self.trail_mean) if self.trail_primed else zc
+        self.trail_offset = self.trail_offset + kappa * (residual - self.trail_offset) if self.trail_primed else residual
         self.trail_primed = True
         if f["change_threshold_sigma"] > 0.0:
             c = min(max(change, -gate), gate)
@@ -341,7 +344,7 @@ class _Fusion:
                 self.mean, self.var, self.model, self.primed = g[1] / g[2], rr, m, True
                 self.updates, self.gated_count = self.gated_count, 0
                 g[:] = [0.0, 0.0, 0.0]
-                self.trail[:], self.trail_mean, self.trail_primed = [0.0, 0.0], 0.0, False
+                self.trail[:], self.trail_mean, self.trail_primed, self.trail_offset = [0.0, 0.0], 0.0, False, 0.0
                 return "reacquired"
             return "rejected"
         g[:] = [0.0, 0.0, 0.0]
@@ -406,8 +409,6 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
     fusion = [_Fusion(t["fusion"]), _Fusion(t["fusion"])]
     trusted = [False, False]
     contradicted = [False, False]  # a trail contradiction holds until a sample is taken (docs/method.md 6)
-    offset = [None, None]  # running mean of the samples' trail less the estimate's prediction [m]
-    kappa_offset = lambda dt: -math.expm1(-dt / t["fusion"]["follow_time_s"])  # noqa: E731
     wheels = ("fl", "fr")
     out = {f"{k}_{w}": np.empty(n) for k in ("mz_tyre", "fy", "adhesion_fraction", "mu_potential_fy",
                                              "mu_potential", "mu_potential_std") for w in wheels}
@@ -438,24 +439,18 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
                 residual = numpy_trail_residual(mirror * fy, mirror * mz, fz[w][i], a, fusion[j].mean,
                                                 fusion[j].std(), t)
                 if residual is not None:
-                    check = fusion[j].check_trail(dt, residual[0])
-            if check == "reopened":
-                offset[j] = None
-            if residual is not None and fusion[j].updates > 0:
-                r = -mz / fy - residual[1]
-                offset[j] = r if offset[j] is None else offset[j] + kappa_offset(dt) * (r - offset[j])
+                    check = fusion[j].check_trail(dt, residual[0], -mz / fy - residual[1])
             value = not blocked[i] and mu is not None and mu <= mu_max + 3.0 * sigma
             unbounded = False
-            if value and residual is not None and offset[j] is not None and t["model_upper_bound_sigmas"] > 0.0:
-                bounded, e_std = numpy_estimate_upper_end(mirror * fy, fz[w][i], a, residual[1] + offset[j], t)
+            if value and residual is not None and fusion[j].trail_primed and t["model_upper_bound_sigmas"] > 0.0:
+                bounded, e_std = numpy_estimate_upper_end(mirror * fy, fz[w][i], a,
+                                                          residual[1] + fusion[j].trail_offset, t)
                 if not bounded:  # the estimate is not bounded at this excitation: unknown
                     value, unbounded = False, True
                 else:
                     model = max(model, e_std)
                     sigma = max(sigma, model)
             outcome = fusion[j].step(dt, value, mu, sigma, model)
-            if outcome in ("reopened", "reacquired"):
-                offset[j] = None
             if not blocked[i] and not sign_bad:
                 lower = max(0.0, mu_used - k_lower * used_std)
                 fusion[j].mean = max(fusion[j].mean, min(lower, mu_max))

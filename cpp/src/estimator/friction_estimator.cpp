@@ -117,8 +117,6 @@ void FrictionEstimator::reset() noexcept {
   monitors_.reset();
   for (Wheel& w : wheels_) {
     w.fusion.reset();
-    w.trail_offset = 0.0;
-    w.trail_offset_primed = false;
     w.learner.reset();
   }
   t_last_ = 0.0;
@@ -378,13 +376,7 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   if ((flags & blocking_flags_ & ~kTrailRegimes) == 0 && m.valid) {
     r = inversion_.trail_residual(stage.mirror * fy, stage.mirror * m.tyre, fz, a, w.fusion.mean(), w.fusion.std(),
                                   inv);
-    if (r.valid) trail_check = w.fusion.check_trail(dt, r.normalised);
-  }
-  if (trail_check == FusionOutcome::reopened) w.trail_offset_primed = false;
-  if (r.valid && w.fusion.updates() > 0) {
-    const double kappa = -std::expm1(-dt / config_.estimator.fusion.follow_time_s);
-    w.trail_offset = w.trail_offset_primed ? w.trail_offset + kappa * (r.residual - w.trail_offset) : r.residual;
-    w.trail_offset_primed = true;
+    if (r.valid) trail_check = w.fusion.check_trail(dt, r.normalised, r.residual);
   }
   // A sample whose upper end is unbounded says only "at least": no value for the fusion.
   bool value = observable && plausible && inv.upper_bounded;
@@ -394,8 +386,9 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   // model sigma here (docs/method.md 6, "The estimate's upper end").
   double sample_std = inv.mu_potential_std, model_std = inv.mu_potential_model_std;
   bool estimate_unbounded = false;
-  if (value && r.valid && w.trail_offset_primed && config_.estimator.model_upper_bound_sigmas > 0.0) {
-    const EstimateUpperEnd e = inversion_.estimate_upper_end(stage.mirror * fy, fz, a, r.predicted + w.trail_offset);
+  if (value && r.valid && w.fusion.has_trail_offset() && config_.estimator.model_upper_bound_sigmas > 0.0) {
+    const EstimateUpperEnd e =
+        inversion_.estimate_upper_end(stage.mirror * fy, fz, a, r.predicted + w.fusion.trail_offset());
     if (!e.bounded) {
       value = false;
       estimate_unbounded = true;
@@ -406,7 +399,6 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
     }
   }
   const FusionOutcome outcome = w.fusion.step(dt, value, inv.mu_potential, sample_std, model_std);
-  if (outcome == FusionOutcome::reopened || outcome == FusionOutcome::reacquired) w.trail_offset_primed = false;
   // Bounds (docs/method.md 6): mu >= mu_used, so mu_used - k sigma is a lower bound from this sample
   // alone; the fused estimate is lifted to it. Only from a sample the monitors trust.
   constexpr std::uint32_t kBoundBlocking = bit(Flag::low_speed) | bit(Flag::stale_input) |

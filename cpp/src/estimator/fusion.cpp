@@ -20,7 +20,7 @@ void FrictionFusion::reset() noexcept {
 }
 
 void FrictionFusion::restart_trail_check() noexcept {
-  trail_up_ = trail_down_ = trail_mean_ = 0.0;
+  trail_up_ = trail_down_ = trail_mean_ = trail_offset_ = 0.0;
   trail_primed_ = false;
 }
 
@@ -38,14 +38,16 @@ void FrictionFusion::reopen() noexcept {
   contradicted_ = contradicted_now_ = false;
 }
 
-FusionOutcome FrictionFusion::check_trail(double dt, double normalised) noexcept {
+FusionOutcome FrictionFusion::check_trail(double dt, double normalised, double residual) noexcept {
   if (updates_ == 0 || !std::isfinite(normalised)) return FusionOutcome::predicted_only;
   if (!(dt >= 0.0) || !std::isfinite(dt)) dt = 0.0;
   const double gate = config_.outlier_gate_sigma;
   const double change = trail_primed_ ? normalised - trail_mean_ : 0.0;
   const double kappa = -std::expm1(-dt / config_.follow_time_s);
-  trail_mean_ = trail_primed_ ? trail_mean_ + kappa * (std::clamp(normalised, -gate, gate) - trail_mean_)
-                              : std::clamp(normalised, -gate, gate);
+  const bool primed = trail_primed_;
+  trail_mean_ = primed ? trail_mean_ + kappa * (std::clamp(normalised, -gate, gate) - trail_mean_)
+                       : std::clamp(normalised, -gate, gate);
+  trail_offset_ = primed ? trail_offset_ + kappa * (residual - trail_offset_) : residual;
   trail_primed_ = true;
   if (config_.change_threshold_sigma > 0.0) {
     const double z = std::clamp(change, -gate, gate);

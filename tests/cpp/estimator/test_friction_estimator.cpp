@@ -546,6 +546,32 @@ TEST(Fusion, AContradictionHoldsUntilALaterSampleSetsALevel) {
   EXPECT_FALSE(f.contradicted());
 }
 
+TEST(Fusion, TheTrailOffsetIsTheResidualsRunningMeanAndRestartsWithTheEstimate) {
+  // docs/method.md 6, "The estimate's upper end": where the samples lie, as a first-order mean of
+  // the trail residuals in metres with time constant follow_time_s (closed form below). The
+  // normalised residual stays 1 so that the trail CUSUM (which sums its change) never re-opens.
+  FusionConfig cfg = detector_config(5.0);
+  cfg.follow_time_s = 0.5;
+  FrictionFusion f(cfg);
+  EXPECT_EQ(f.check_trail(0.01, 1.0, 0.004), FusionOutcome::predicted_only);  // no estimate yet: nothing read
+  EXPECT_FALSE(f.has_trail_offset());
+  ASSERT_EQ(f.step(0.01, true, 0.8, 0.05), FusionOutcome::accepted);
+  f.check_trail(0.01, 1.0, 0.004);
+  ASSERT_TRUE(f.has_trail_offset());
+  EXPECT_DOUBLE_EQ(f.trail_offset(), 0.004);  // the first residual starts the mean
+  const double dt = 0.005, kappa = -std::expm1(-dt / cfg.follow_time_s);
+  double expected = 0.004;
+  for (int k = 0; k < 40; ++k) {
+    ASSERT_NE(f.check_trail(dt, 1.0, -0.002), FusionOutcome::reopened) << k;
+    expected += kappa * (-0.002 - expected);
+  }
+  EXPECT_NEAR(f.trail_offset(), expected, 1e-15);
+  EXPECT_LT(f.trail_offset(), 0.004 - 0.1 * 0.006);  // it moved: the bound fails if nothing is summed
+  f.reset();
+  EXPECT_FALSE(f.has_trail_offset());
+  EXPECT_EQ(f.trail_offset(), 0.0);
+}
+
 TEST(ClosedLoop, AChangeToATyreThatNoLongerSlidesMakesTheHeldEstimateUnknownAtOnce) {
   // docs/method.md 6, "Trail residual": converged at lambda 0.5, the left wheel's friction then
   // rises so far that it is almost fully adhering (lambda 0.98, beyond adhesion_max): its samples

@@ -98,11 +98,6 @@ class FrictionEstimator {
     geometry::CornerKinematics kinematics;
     FrictionFusion fusion;
     ZeroSlipTrailLearner learner;
-    // Running mean of the samples' trail less the one the estimate predicts for them [m] (time
-    // constant follow_time_s, restarted with the estimate): where the samples lie, whatever the
-    // fusion took (docs/method.md 6, "The estimate's upper end").
-    double trail_offset = 0.0;
-    bool trail_offset_primed = false;
   };
   // One wheel's sample up to the inversion; the fusion runs after the left/right monitor has seen
   // both wheels (its flags can still block either).

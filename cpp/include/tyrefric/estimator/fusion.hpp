@@ -42,8 +42,14 @@ class FrictionFusion {
   // CUSUM, capped at the gate, re-opens the estimate (reopened); a single residual, or that CUSUM,
   // beyond trail_contradiction_sigma returns rejected (the sample contradicts the estimate);
   // otherwise accepted. Before the first update there is nothing to contradict: predicted_only.
-  // It never moves the mean.
-  FusionOutcome check_trail(double dt, double normalised) noexcept;
+  // It never moves the mean. `residual` is the same residual in metres (t - T): its running mean
+  // (same time constant, restarted with the rest of the check) is where the samples lie, whatever
+  // the fusion took (docs/method.md 6, "The estimate's upper end").
+  FusionOutcome check_trail(double dt, double normalised, double residual = 0.0) noexcept;
+  // That running mean [m]; has_trail_offset() is false until a residual has been summed since the
+  // estimate (re)started.
+  double trail_offset() const noexcept { return trail_offset_; }
+  bool has_trail_offset() const noexcept { return trail_primed_; }
 
   // A trail contradicted the estimate (check_trail returned rejected) and no later sample has set
   // a level since (an update by step, or a re-opening): what it contradicted is the held value,
@@ -67,6 +73,7 @@ class FrictionFusion {
   double cusum_up_ = 0.0, cusum_down_ = 0.0;  // change detector statistics [sigma]
   double trail_up_ = 0.0, trail_down_ = 0.0;  // ... on the trail residuals [sigma]
   double trail_mean_ = 0.0;                     // their running mean [sigma]
+  double trail_offset_ = 0.0;                   // ... and of the residuals in metres [m]
   bool trail_primed_ = false;
   bool contradicted_ = false, contradicted_now_ = false;  // ... and on the sample being fused
   void reopen() noexcept;               // back to the prior's uncertainty, every detector restarted
