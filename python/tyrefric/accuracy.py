@@ -19,7 +19,10 @@ the samples after the first ``SKIP_S`` seconds whose true utilisation u = |Fy|/(
 at least ``MIN_UTILISATION`` (where the tyre is excited enough for an estimate to be
 asked for): coverage, median / 95th percentile / worst |error| while valid, the share of
 valid samples more than ``WRONG_THRESHOLD`` off ("confidently wrong"), the share inside
-2 sigma, and the time to follow each surface change to within ``FOLLOW_TOLERANCE``.
+2 sigma, and the time to follow each surface change to within ``FOLLOW_TOLERANCE``, counted
+from the first sample after the change at which the tyre is excited (u >= ``MIN_UTILISATION``):
+issue 12 asks for a change to be followed within ``FOLLOW_GOAL_S`` "once the tyre is excited
+again", and no estimator can follow a surface its tyre does not probe.
 
 The estimator runs on the simulated sensor streams (the values the CAN frames carry:
 latency, noise, quantisation, charge-amplifier drift), not through the CAN reader, so the
@@ -49,6 +52,7 @@ MIN_UTILISATION = 0.3    # samples with true u below this are not scored [-]
 WRONG_THRESHOLD = 0.15   # |error| above this while valid is "confidently wrong" [-]
 FOLLOW_TOLERANCE = 0.1   # a surface change is followed once the valid estimate is this close [-]
 FOLLOW_HOLD_S = 0.2      # ... and stays so for this long [s]
+FOLLOW_GOAL_S = 0.5      # issue 12: a change is followed within this once the tyre is excited again [s]
 SPLIT_MIN = 0.3          # a surface mu difference left/right at least this is a mu-split [-]
 # Samples this soon after a truth surface change, which no estimator that reads the forces can
 # follow (docs/method.md 8, "A surface step is wrong for one sample"), are left out of the one
@@ -332,8 +336,14 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
     changes = evaluation.surface_changes(truth, wheel)
     err_off_step = np.abs(est - mu_true)[ok & ~after_step(truth, t, wheel)]
     ends = changes[1:] + [float(t[-1])]
-    follow = [evaluation.detection_delay(t, est, valid, mu_true, c, tolerance=FOLLOW_TOLERANCE,
-                                         hold_s=FOLLOW_HOLD_S, t_end=e) for c, e in zip(changes, ends)]
+    # Each change's follow time from the first excited sample after it; None: never excited
+    # before the record ends or the next change (nothing to follow, said as "unexcited").
+    follow: List[Optional[float]] = []
+    for c, e in zip(changes, ends):
+        excited = np.flatnonzero((t >= c) & (t < e) & (util >= MIN_UTILISATION))
+        follow.append(None if excited.size == 0 else evaluation.detection_delay(
+            t, est, valid, mu_true, float(t[excited[0]]), tolerance=FOLLOW_TOLERANCE, hold_s=FOLLOW_HOLD_S, t_end=e))
+    excited_follow = [d if math.isfinite(d) else math.inf for d in follow if d is not None]
     n = int(scored.sum())
     k = int(ok.sum())
     # The published lower bound must never be above the truth (issue 12: by at most 0.02).
@@ -362,8 +372,11 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
         "confidently_wrong": float((err > WRONG_THRESHOLD).mean()) if k else nan,
         "within_2sigma": float((err < 2.0 * std[ok]).mean()) if k else nan,
         "mu_true_mean": float(mu_true[scored].mean()) if n else nan,
-        "follow_s": " ".join("never" if not math.isfinite(d) else f"{d:.2f}" for d in follow) or "-",
-        "follow_worst_s": (max((d if math.isfinite(d) else math.inf) for d in follow) if follow else nan),
+        "follow_s": " ".join("unexcited" if d is None else "never" if not math.isfinite(d) else f"{d:.2f}"
+                             for d in follow) or "-",
+        "follow_worst_s": max(excited_follow) if excited_follow else nan,
+        "changes_excited": len(excited_follow),
+        "changes_followed": sum(d <= FOLLOW_GOAL_S for d in excited_follow),
         "lower_bound_excess": float(lower_excess.max()) if lower_excess.size else nan,
         "homogeneous_samples": int(homogeneous.sum()),
         "split_samples": int(split.sum()),
@@ -438,7 +451,8 @@ def _pooled(rows: pd.DataFrame, share: str, count: str) -> float:
 
 def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
     """One line per group: mean coverage, median of medians, worst p95, worst valid error,
-    pooled confidently-wrong share, pooled share inside 2 sigma, worst follow time, the worst
+    pooled confidently-wrong share, pooled share inside 2 sigma, worst follow time and the share
+    of the excited changes followed within FOLLOW_GOAL_S, the worst
     excess of the lower bound over the truth, and the left/right flags' pooled shares (on
     homogeneous surfaces and on mu-split)."""
     out = []
@@ -460,6 +474,8 @@ def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
             "confidently_wrong": wrong / valid if valid else float("nan"),
             "within_2sigma": inside / valid if valid else float("nan"),
             "worst_follow_s": float(follow.max()) if len(follow) else float("nan"),  # inf: never followed
+            "followed_share": (float(scored["changes_followed"].sum() / scored["changes_excited"].sum())
+                               if scored["changes_excited"].sum() else float("nan")),
             "worst_lower_excess": float(g["lower_bound_excess"].max()),
             "lr_inconsistent_homog": _pooled(g, "left_right_inconsistent_homogeneous", "homogeneous_samples"),
             "mu_split_homog": _pooled(g, "mu_split_homogeneous", "homogeneous_samples"),
@@ -628,9 +644,12 @@ that run; a rerun gives the same numbers (fixed seeds).
 Judged only through the estimator's own validity: a sample counts as an estimate exactly
 when `estimate_invalid` is clear. Scored samples: after the first {SKIP_S:g} s, with true
 utilisation u = |Fy|/(mu Fz) >= {MIN_UTILISATION:g}. "Confidently wrong": valid and more than
-{WRONG_THRESHOLD:g} off. Follow time: from a surface change until the valid estimate is within
-{FOLLOW_TOLERANCE:g} of the new mu and stays so for {FOLLOW_HOLD_S:g} s ("never" if not before the
-record ends or the next change). `worst_valid_error_any_u` is the worst valid error over all
+{WRONG_THRESHOLD:g} off. Follow time: from the first sample after a surface change at which the
+tyre is excited (u >= {MIN_UTILISATION:g}; issue 12: "followed within {FOLLOW_GOAL_S:g} s once the tyre is
+excited again") until the valid estimate is within {FOLLOW_TOLERANCE:g} of the new mu and stays so for
+{FOLLOW_HOLD_S:g} s ("never" if not before the record ends or the next change; "unexcited" if the
+tyre is not excited before then: nothing to follow, and no follow time). `worst_follow_s` is the
+worst over the excited changes, `followed_share` the share of them followed within {FOLLOW_GOAL_S:g} s. `worst_valid_error_any_u` is the worst valid error over all
 samples after {SKIP_S:g} s whatever the utilisation: what a user sees at low excitation, which the
 u >= {MIN_UTILISATION:g} metrics leave out. `worst_valid_error_off_step` is `worst_valid_error` without the
 samples in the first {1000 * STEP_GRACE_S:g} ms after a truth surface change, which no estimator that

@@ -107,6 +107,40 @@ def test_follow_time_of_a_surface_change():
     assert s["max_abs_error_off_step"] == pytest.approx(0.6 - 0.6 * accuracy.STEP_GRACE_S, abs=0.0061)
 
 
+def test_follow_time_counts_from_the_tyres_excitation_and_an_unprobed_change_has_none():
+    """Issue 12: a change is followed within 0.5 s "once the tyre is excited again". The clock
+    starts at the first sample after the change with u >= MIN_UTILISATION; a change whose tyre
+    stays below it until the record ends is "unexcited": no follow time and not in the share."""
+    n = 800
+    t = np.arange(n) * 0.01
+    util = np.where((t >= 3.0) & (t < 5.0), 0.2, 0.5)  # the change at 3 s, excited again from 5 s
+    results, truth = _frames(np.zeros(n), util, np.ones(n, dtype=bool))
+    for w in ("fl", "fr"):
+        truth[f"surface_mu_{w}"] = np.where(t < 3.0, 0.4, 1.0)
+        truth[f"mu_{w}"] = truth[f"surface_mu_{w}"]
+        # A ramp from 0.4 at 4.4 s: within 0.1 of the new mu from 4.4 + 0.5 / 0.6 = 5.2333 s,
+        # the sample at 5.24 s.
+        results[f"mu_potential_{w}"] = np.clip(0.4 + 0.6 * (t - 4.4), 0.4, 1.0)
+    s = accuracy.score(results, truth, "fl")
+    assert s["follow_s"] == "0.24"  # from the change itself it would be 2.24
+    assert (s["changes_excited"], s["changes_followed"]) == (1, 1)
+    # The ramp 0.3 s later: followed from 5.54 s, 0.54 s after the excitation, beyond the 0.5 s goal.
+    results["mu_potential_fl"] = np.clip(0.4 + 0.6 * (t - 4.7), 0.4, 1.0)
+    s = accuracy.score(results, truth, "fl")
+    assert s["follow_worst_s"] == pytest.approx(0.54, abs=0.006)
+    assert (s["changes_excited"], s["changes_followed"]) == (1, 0)
+    # Never excited after the change: nothing to follow.
+    truth["utilisation_fl"] = np.where(t >= 3.0, 0.2, 0.5)
+    s = accuracy.score(results, truth, "fl")
+    assert s["follow_s"] == "unexcited"
+    assert math.isnan(s["follow_worst_s"]) and s["changes_excited"] == 0
+    # Pooled with fr (excited from 5 s, its ramp from 4.4 s): fl's change counts nowhere.
+    rows = pd.DataFrame([{**s, "config": "c", "worn": False},
+                         {**accuracy.score(results, truth, "fr"), "config": "c", "worn": False}])
+    line = accuracy.summarise(rows, ["config", "worn"]).iloc[0]
+    assert line["worst_follow_s"] == pytest.approx(0.24, abs=0.006) and line["followed_share"] == 1.0
+
+
 def test_worn_tyre_multiplies_the_files_own_scaling_factors(tmp_path):
     from tyrefric.magic_formula import MagicFormulaTyre
 
@@ -129,7 +163,7 @@ def test_the_checked_in_scorecard_is_what_a_rerun_gives(tmp_path):
     merged = card.rows.merge(checked, on=key, suffixes=("", "_doc"), how="left", validate="one_to_one")
     assert len(merged) == len(card.rows) == 2 * len(accuracy.REDUCED_DRIVES) * len(accuracy.CONFIGS) * 2
     for column in ("coverage", "median_abs_error", "p95_abs_error", "max_abs_error", "confidently_wrong",
-                   "within_2sigma", "valid_samples"):
+                   "within_2sigma", "valid_samples", "follow_worst_s", "changes_excited"):
         now = merged[column].to_numpy(dtype=float)
         doc = merged[f"{column}_doc"].to_numpy(dtype=float)
         same = (np.isnan(now) & np.isnan(doc)) | np.isclose(now, doc, rtol=1e-5, atol=1e-6)
