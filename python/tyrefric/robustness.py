@@ -252,19 +252,33 @@ def format_markdown(results: Sequence[FaultResult]) -> str:
                      f"{', '.join(f for f in r.flags) or '-'} |")
     return "\n".join(lines) + "\n"
 
-NOTES = """
-## Reading the table
-
-- Fault-free worst errors of 0.2-0.7 are the brush inversion's bias on the Magic Formula tyre
-  (issue 8), not faults; compare each row with its bracket.
-- `0.00 (0.00)` on the mu-split and ramp drives for the left tie-rod faults: the left wheel
-  (on high mu, lightly used) is never reported valid there, with or without the fault.
-- The yaw-rate bias is caught by the kinematic check ay = dvy/dt + vx r (docs/monitors.md);
-  before that check existed it went undetected on the mu-split and ramp drives.
-- "never" recovery on the ramp drive: the steering ramp starts 1.5 s after the fault ends, and
-  a fused estimate that was held through the fault does not re-join the fault-free one within
-  0.05 before the manoeuvre changes; it is valid and follows the surface (see the flags).
-"""
+def reading_notes(results: Sequence[FaultResult]) -> str:
+    """'Reading the table', from the results themselves: every number it quotes is in the table
+    above it, so a rerun cannot leave it stale."""
+    lines = ["", "## Reading the table", ""]
+    if results:
+        free = max(results, key=lambda r: r.worst_valid_error_fault_free)
+        lines.append(f"- The fault-free worst valid errors (in brackets) reach {free.worst_valid_error_fault_free:.2f} "
+                     f"({free.drive}): the estimator's own error without any fault. A fault's own effect is "
+                     "the difference between a row and its bracket.")
+        worst = max(results, key=lambda r: r.excess_error)
+        if worst.excess_error > 0.0:
+            lines.append(f"- The largest such difference is {worst.excess_error:+.2f} ({worst.fault} on {worst.drive}).")
+        else:
+            lines.append("- No fault raises the worst valid error above the fault-free run's.")
+        silent = sorted({r.drive for r in results if r.worst_valid_error == 0.0 and r.worst_valid_error_fault_free == 0.0})
+        if silent:
+            lines.append("- `0.00 (0.00)`: no sample of the wheels the fault can corrupt is valid in the window, "
+                         "with or without the fault (on " + ", ".join(silent) + " for some faults).")
+        unflagged = [r for r in results if not np.isfinite(r.time_to_flag_s)]
+        lines.append("- Every fault is flagged." if not unflagged else
+                     "- Not flagged: " + "; ".join(f"{r.fault} on {r.drive}" for r in unflagged) + ".")
+        never = [r for r in results if not np.isfinite(r.recovery_s)]
+        lines.append(f"- Every run recovers within {RECOVERY_WINDOW_S:g} s of the fault's end." if not never else
+                     f"- Not recovered within {RECOVERY_WINDOW_S:g} s (\"never\"): "
+                     + "; ".join(f"{r.fault} on {r.drive}" for r in never) + ".")
+    lines.append("- The yaw-rate bias is caught by the kinematic check ay = dvy/dt + vx r (docs/monitors.md).")
+    return "\n".join(lines) + "\n"
 
 
 def report(results: Sequence[FaultResult]) -> str:
@@ -284,13 +298,11 @@ frame is older than {stale} s, as CAN supervision reports it); NaN is injected a
   flag or `estimate_invalid` that the fault-free run does not have at that sample;
 - **worst valid error**: max |fused μ_potential − truth| over the samples reported valid (no
   `estimate_invalid`) on those wheels, from the fault's start until {window} s after its end;
-  in brackets the same for the fault-free run. The brush inversion is biased on the Magic
-  Formula tyre (issue 8; up to ~0.5 on the inner wheel at high μ), so the fault's own effect is
-  the difference;
+  in brackets the same for the fault-free run, so the fault's own effect is the difference;
 - **recovery**: from the fault's end until validity and fused μ agree with the fault-free run
   again (within {tol}) for {settle} s; "never" = not within {window} s.
 
 """.format(stale=STALE_AFTER_S, window=RECOVERY_WINDOW_S, tol=RECOVERY_TOLERANCE, settle=SETTLE_S)
     faults = "| fault | injected as |\n|---|---|\n" + "".join(
         f"| `{f.name}` | {f.description} |\n" for f in FAULTS.values())
-    return head + faults + "\n" + format_markdown(results) + NOTES
+    return head + faults + "\n" + format_markdown(results) + reading_notes(results)

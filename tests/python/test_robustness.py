@@ -81,3 +81,21 @@ def test_report_lists_every_fault():
     for f in rb.FAULTS.values():
         assert f"`{f.name}`" in text and f.description in text
     assert "| never |" in text
+
+
+def test_reading_notes_quote_the_table_they_follow():
+    """The notes under the table are computed from its rows: a rerun with other numbers cannot
+    leave them saying what the table no longer shows."""
+    rows = [rb.FaultResult("a", "tie_rod_drift", "d", 1.5, 2.5, 0.2, 0.30, 0.12, 0.5, ["tie_rod_offset_drift"]),
+            rb.FaultResult("b", "nan_burst", "n", 1.5, 2.5, 0.0, 0.05, 0.07, math.nan, ["input_out_of_range"]),
+            rb.FaultResult("c", "yaw_rate_bias", "y", 1.5, 2.5, math.nan, 0.0, 0.0, 0.3, [])]
+    text = rb.reading_notes(rows)
+    assert "reach 0.12 (a)" in text
+    assert "largest such difference is +0.18 (tie_rod_drift on a)" in text
+    assert "on c for some faults" in text
+    assert "Not flagged: yaw_rate_bias on c." in text
+    assert '("never"): nan_burst on b.' in text
+    calm = [rb.FaultResult("a", "nan_burst", "n", 1.5, 2.5, 0.0, 0.05, 0.07, 0.2, ["input_out_of_range"])]
+    text = rb.reading_notes(calm)
+    assert "No fault raises the worst valid error" in text and "Every fault is flagged." in text
+    assert "Every run recovers within 2.5 s" in text
