@@ -5,7 +5,9 @@ end up to ``--samples`` rows (time continues at the same step, so the filters se
 record). Printed:
 
 - C++ ``FrictionEstimator::step()`` per sample over the same rows, p50 / p90 / p99.9
-  (``benchmarks/estimator_step_bench``, each step timed on its own);
+  (``benchmarks/estimator_step_bench``, each step timed on its own), with the bundled
+  configuration (the thesis' brush), with the bundled calibrated table, and with the
+  benchmark's configuration below;
 - ``Estimator.run`` per sample (C++ loop called from Python, DataFrame in and out): with every
   output column, with a few (``columns=``) and with none (the loop and the steps alone), and its
   overhead over the C++ step mean (what the binding adds: inputs, output blocks, DataFrame);
@@ -51,6 +53,7 @@ from tyrefric.estimator import INPUT_COLUMNS, Flag
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
+CALIBRATED_CONFIG = "golf_mk5_variant_calibrated.toml"  # bundled beside the default config
 TOLERANCE = 1e-9  # max |C++ - NumPy| of every compared column (double round-off through the chain)
 
 
@@ -495,6 +498,9 @@ def main() -> int:
     df = drive(args.scenario, n)
 
     bundled = cpp_step_times(tyrefric.default_config_path(), df)
+    # The calibrated table (the configuration the accuracy scorecard recommends): its inversion is
+    # iterative, the brush's closed form, so its step is the slow path (docs/benchmarks.md).
+    bundled_calibrated = cpp_step_times(tyrefric.default_config_path().with_name(CALIBRATED_CONFIG), df)
     with tempfile.TemporaryDirectory() as tmp:
         path = pathlib.Path(tmp) / "bench.toml"
         path.write_text(to_toml(doc))
@@ -537,7 +543,8 @@ def main() -> int:
           f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
     print(f"configuration: the bundled car without the {' and '.join(SEAM_MONITORS)} monitors (the seams "
           "of the repeated drive trip them), except where it says 'bundled'")
-    for name, c in (("C++ step(), bundled config", bundled), ("C++ FrictionEstimator::step()", cpp)):
+    for name, c in (("C++ step(), bundled config", bundled), ("C++ step(), bundled calibrated", bundled_calibrated),
+                    ("C++ FrictionEstimator::step()", cpp)):
         print(f"{name:31s} p50 {c['step_p50_ns']:7.0f} ns  p90 {c['step_p90_ns']:7.0f} ns  "
               f"p99.9 {c['step_p999_ns']:7.0f} ns  mean {c['step_mean_ns']:7.0f} ns  ({c['samples']:.0f} steps, "
               f"each timed; clock overhead {c['clock_overhead_ns']:.0f} ns included)")
@@ -559,7 +566,7 @@ def main() -> int:
     if args.json:
         print(json.dumps({
             "samples": n, "numpy_samples": m, "step_rows": len(records), "load_average": os.getloadavg()[0],
-            "step_bundled_ns": bundled, "step_ns": cpp, "run_ns": run_ns, "run_few_columns_ns": run_few_ns,
+            "step_bundled_ns": bundled, "step_bundled_calibrated_ns": bundled_calibrated, "step_ns": cpp, "run_ns": run_ns, "run_few_columns_ns": run_few_ns,
             "run_no_columns_ns": run_none_ns, "numpy_ns": numpy_ns, "step_loop_ns": step_loop_ns,
             "max_abs_difference": diffs, "agreement": ok, "accepted_share": accepted, "monitor_fault_share": fired}))
     return 0 if ok else 1

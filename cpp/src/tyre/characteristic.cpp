@@ -407,17 +407,20 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
         u = (t_lo > t_hi) ? lo + (t_lo - t) / (t_lo - t_hi) * (hi - lo) : 0.5 * (lo + hi);
       }
       // Converged only on the residual or a collapsed bracket: a step-size test alone stops early
-      // where the blended derivative overstates the slope. A Newton step that does not halve the
-      // bracket is replaced by bisection, so the loop always makes progress.
-      double width = c - a;
+      // where the blended derivative overstates the slope. A Newton step that leaves the bracket,
+      // or is not at most half the step before it (so not converging fast), is replaced by
+      // bisection (rtsafe's safeguard), so the loop always makes progress. Testing the bracket
+      // width instead bisected every other step: Newton closes in from one side, so the bracket
+      // rarely halves, and a pass took about 18 evaluations instead of 5.
+      double previous_step = c - a;
       for (int k = 0; k < 100; ++k) {
         const double f = blend_value(b, u, &d_du, nullptr) - t;
         if (f == 0.0) break;
         if (f > 0.0) a = u; else c = u;
         if (c - a <= 1e-13 * std::max(1.0, c) || std::fabs(f) <= 1e-15) break;
         double next = (d_du < 0.0) ? u - f / d_du : 0.5 * (a + c);
-        if (!(next > a && next < c) || (c - a) > 0.5 * width) next = 0.5 * (a + c);
-        width = c - a;
+        if (!(next > a && next < c) || std::fabs(next - u) > 0.5 * previous_step) next = 0.5 * (a + c);
+        previous_step = std::fabs(next - u);
         u = next;
       }
       place = Place::inside;

@@ -161,6 +161,34 @@ TEST(Characteristic, FixedPointSolvesTheMuDependence) {
   }
 }
 
+TEST(Characteristic, TheSolveMeetsTheTableAndTheFixedPointToRoundOff) {
+  // Whatever path the safeguarded Newton takes, its answer must be the table's own: at the
+  // returned mu and u = 1 - lambda^3 the blended trail is the sample's t_app, and mu = |Fy|/(u Fz),
+  // both to the fixed point's tolerance (1e-6 of mu; u is solved at the last pass's mu, which the
+  // returned one differs from by that much, moving T by up to a few 1e-7 of itself). Two loads x two friction levels, so every sample
+  // blends four curves and the fixed point has work to do.
+  CharacteristicTableData d;
+  d.curves = {brush_curve(2000.0, 0.5, 0.035), brush_curve(2000.0, 1.0, 0.045), brush_curve(6000.0, 0.5, 0.05),
+              brush_curve(6000.0, 1.0, 0.065)};
+  const auto table = TyreCharacteristic::table(d);
+  int solved = 0;
+  for (double fz : {2500.0, 3700.0, 5500.0}) {
+    for (double mu : {0.55, 0.7, 0.95}) {
+      for (double lambda : {0.15, 0.35, 0.55, 0.75, 0.9}) {
+        const double alpha = std::atan((1.0 - lambda) * 3.0 * mu * fz / 60000.0);
+        const auto f = brush_forward(mu, fz, 0.05, alpha, 60000.0);
+        const auto r = table.invert(f.fy, f.mz, fz, 0.0, 0.0, InversionSigma{});
+        if (r.regime != InversionRegime::partial_sliding) continue;
+        const double l = r.adhesion_fraction, u = 1.0 - l * l * l, t = -f.mz / f.fy;
+        EXPECT_NEAR(table.apparent_trail(u, fz, r.mu_potential_fy), t, 1e-6 * t) << fz << " " << mu << " " << lambda;
+        EXPECT_NEAR(r.mu_potential_fy, std::fabs(f.fy) / (u * fz), 2e-6 * r.mu_potential_fy) << fz << " " << mu;
+        ++solved;
+      }
+    }
+  }
+  EXPECT_GE(solved, 40);  // of 45: a few lie beyond the branch of the level they blend to
+}
+
 TEST(Characteristic, BadTablesAreRejectedNamingTableAndProblem) {
   CharacteristicTableData d;
   d.name = "tyre.characteristic";
