@@ -4,8 +4,10 @@ A matrix of simulated drives is run through the estimator and judged against the
 
 * **truth tyres**: Magic Formula property files that were not tuned towards the estimator
   (by default every ``.tir`` under ``tests/data/tyres/``), each also *worn* (cornering
-  stiffness -12 %, peak trail +15 %, residual torque +20 %) and then driven with the
-  configurations calibrated on the unworn tyre: calibration mismatch, as on a real car;
+  stiffness -12 %, peak trail +15 %, residual torque +20 %) and *worn reversed* (the same
+  mismatch the other way: each factor inverted, so the trail is 13 % shorter than calibrated)
+  and then driven with the configurations calibrated on the unworn tyre: calibration mismatch,
+  as on a real car, in both directions;
 * **drives**: the thesis' four plus the scorecard drives of ``tyrefric.sim.scenarios``
   (steady circles at mu 0.3, 0.6, 1.0 both ways, mu-split low left and right, a change of
   surface in both senses), each with several sensor-noise seeds;
@@ -63,6 +65,17 @@ STEP_GRACE_S = 0.05
 #: (tyrefric.sim.truth_tyre.WORN_FACTORS: cornering stiffness -12 %, peak trail +15 %, residual torque +20 %).
 from tyrefric.sim.truth_tyre import WORN_FACTORS as WEAR_SCALING  # noqa: E402
 
+AS_CALIBRATED = "as calibrated"
+#: The calibration mismatches of the matrix, by name: "worn" (WEAR_SCALING) and "worn_reversed",
+#: each factor inverted (stiffer, trail 13 % shorter, residual torque 17 % lower than calibrated,
+#: as a tyre inflated above its calibration's pressure would be, say). A trail longer than the
+#: table's reads as a lower utilisation and so a higher mu, which the upper-end rules make
+#: "unknown" (docs/method.md 6); a shorter one reads as a lower mu, which they do not guard.
+WEAR_VARIANTS: Dict[str, Dict[str, float]] = {
+    "worn": dict(WEAR_SCALING),
+    "worn_reversed": {k: round(1.0 / v, 4) for k, v in WEAR_SCALING.items()},
+}
+
 THESIS_DRIVES = ("steady_high_mu", "steady_low_mu", "mu_split", "ramp_high_to_low")
 CONFIGS = ("default", "brush_footprint", "brush_effective_trail", "calibrated")
 SEEDS = (1, 2, 3)
@@ -93,14 +106,18 @@ def default_tyre_dir() -> pathlib.Path:
 
 @dataclass(frozen=True)
 class TruthTyre:
-    name: str                     # file stem, plus "_worn"
+    name: str                     # file stem, plus "_" and the wear variant's name
     property_file: pathlib.Path   # the file the simulator reads
     calibration_file: pathlib.Path  # the unworn file the configurations are calibrated on
-    worn: bool
+    wear: str = AS_CALIBRATED     # AS_CALIBRATED or a WEAR_VARIANTS name
+
+    @property
+    def worn(self) -> bool:
+        return self.wear != AS_CALIBRATED
 
 
 def truth_tyres(files: Sequence[pathlib.Path], work_dir: pathlib.Path) -> List[TruthTyre]:
-    """Each file as it is, and its worn variant (written into ``work_dir``)."""
+    """Each file as it is, and its WEAR_VARIANTS (written into ``work_dir``)."""
     from tyrefric.sim.truth_tyre import worn_property_text
 
     out = []
@@ -109,12 +126,13 @@ def truth_tyres(files: Sequence[pathlib.Path], work_dir: pathlib.Path) -> List[T
         f = pathlib.Path(f)
         if not f.is_file():
             raise ValueError(f"truth tyre {f}: file not found")
-        out.append(TruthTyre(f.stem, f, f, False))
-        worn = work_dir / f"{f.stem}_worn.tir"
-        text = worn_property_text(f.read_text(encoding="latin-1"))
-        worn.write_text(f"$ {f.name} worn for the accuracy scorecard: scaling factors x {WEAR_SCALING}\n" + text,
-                        encoding="latin-1")
-        out.append(TruthTyre(f"{f.stem}_worn", worn, f, True))
+        out.append(TruthTyre(f.stem, f, f))
+        text = f.read_text(encoding="latin-1")
+        for wear, factors in WEAR_VARIANTS.items():
+            path = work_dir / f"{f.stem}_{wear}.tir"
+            path.write_text(f"$ {f.name} {wear} for the accuracy scorecard: scaling factors x {factors}\n"
+                            + worn_property_text(text, factors), encoding="latin-1")
+            out.append(TruthTyre(f"{f.stem}_{wear}", path, f, wear))
     return out
 
 
@@ -413,7 +431,7 @@ def run_job(job: Job) -> Tuple[List[Dict[str, object]], Dict[Tuple[str, int, str
             results = est.run(sim.sensors)
             for wheel in evaluation.WHEELS:
                 chain = {} if job.chain is None else {"chain": job.chain}
-                rows.append({"tyre": job.tyre.name, "worn": job.tyre.worn, "drive": job.drive, "seed": seed,
+                rows.append({"tyre": job.tyre.name, "wear": job.tyre.wear, "drive": job.drive, "seed": seed,
                              "config": label, **chain, **score(results, sim.truth, wheel)})
             if seed in job.keep_series:
                 keep = ["t"] + [f"{c}_{w}" for c in ("mu_potential", "mu_potential_std", "mu_used", "flags")
@@ -437,7 +455,7 @@ class Scorecard:
     seconds: float = 0.0
 
     def summary(self) -> pd.DataFrame:
-        return summarise(self.rows, ["config", "worn"])
+        return summarise(self.rows, ["config", "wear"])
 
     def by_tyre(self) -> pd.DataFrame:
         return summarise(self.rows, ["config", "tyre"])
@@ -541,8 +559,6 @@ def run(tyre_files: Sequence[pathlib.Path], work_dir: pathlib.Path, *, drives: O
 # --- Report -------------------------------------------------------------------------------
 
 def _fmt(v) -> str:
-    if isinstance(v, (bool, np.bool_)):
-        return "worn" if v else "as calibrated"
     if isinstance(v, (float, np.floating)):
         if math.isinf(float(v)):
             return "never"
@@ -570,16 +586,18 @@ def figures(card: Scorecard, out_dir: pathlib.Path) -> List[pathlib.Path]:
     paths = []
     rows = card.rows[card.rows["samples"] > 0]
     # 1. Coverage against median error, one marker per drive/wheel/seed, per configuration.
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
-    for ax, worn in zip(axes, (False, True)):
-        sub = rows[rows["worn"] == worn]
+    wears = (AS_CALIBRATED, *WEAR_VARIANTS)
+    fig, axes = plt.subplots(1, len(wears), figsize=(5.5 * len(wears), 4.2), sharey=True)
+    for ax, wear in zip(axes, wears):
+        sub = rows[rows["wear"] == wear]
         for label in CONFIGS:
             s = sub[sub["config"] == label]
             if len(s):
                 ax.scatter(s["coverage"], s["max_abs_error"].fillna(-0.05), s=12, alpha=0.6, label=label)
         ax.axhline(WRONG_THRESHOLD, color="k", linewidth=0.8, linestyle="--")
         ax.set_xlabel("coverage (valid share of scored samples) [-]")
-        ax.set_title("worn truth tyre (calibrated unworn)" if worn else "truth tyre as calibrated")
+        ax.set_title(f"truth tyre {wear.replace('_', ' ')} (calibrated unworn)" if wear != AS_CALIBRATED
+                     else "truth tyre as calibrated")
         ax.set_xlim(-0.02, 1.02)
     axes[0].set_ylabel("worst |mu_potential - mu| while valid [-]\n(-0.05: no valid sample)")
     axes[0].legend(loc="upper left", fontsize=8)
@@ -590,8 +608,9 @@ def figures(card: Scorecard, out_dir: pathlib.Path) -> List[pathlib.Path]:
     plt.close(fig)
     # 2. Time series of the kept drives: truth, estimate, invalid stretches, per configuration.
     keys = sorted({(k[0], k[1], k[2]) for k in card.series})
+    as_calibrated = {t.name for t in card.tyres if not t.worn}
     for tyre, drive, seed in keys:
-        if tyre.endswith("_worn"):
+        if tyre not in as_calibrated:
             continue
         labels = [c for c in CONFIGS if (tyre, drive, seed, c) in card.series]
         fig, axes = plt.subplots(len(labels), 2, figsize=(11, 2.3 * len(labels)), sharex=True, squeeze=False)
@@ -625,9 +644,8 @@ def figures(card: Scorecard, out_dir: pathlib.Path) -> List[pathlib.Path]:
 def report(card: Scorecard, command: str, figure_paths: Sequence[pathlib.Path], doc_dir: pathlib.Path) -> str:
     from tyrefric.sim.scenarios import SCENARIOS
 
-    tyre_lines = "\n".join(f"- `{t.property_file.name}`" + (" (worn: " + ", ".join(f"{k} x {v}" for k, v in
-                                                                                  WEAR_SCALING.items()) + ")"
-                                                             if t.worn else "") for t in card.tyres)
+    tyre_lines = "\n".join(f"- `{t.property_file.name}`" + (f" ({t.wear}: " + ", ".join(
+        f"{k} x {v:g}" for k, v in WEAR_VARIANTS[t.wear].items()) + ")" if t.worn else "") for t in card.tyres)
     drive_lines = "\n".join(f"- `{d}`: {SCENARIOS[d].description}" for d in card.drives)
     summary = card.summary()
     per_tyre = card.by_tyre()

@@ -424,7 +424,7 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.set_defaults(func=_cmd_evaluate)
 
     acc = sub.add_parser("accuracy", help="the accuracy scorecard: truth tyres x drives x seeds x configurations",
-                         description="Simulate every truth tyre (and its worn variant) on every drive with several "
+                         description="Simulate every truth tyre (and its two worn variants) on every drive with several "
                          "noise seeds, run each configuration, and write a Markdown report, its CSV and figures.")
     acc.add_argument("-o", "--output", default="docs/accuracy.md", help="Markdown report (default docs/accuracy.md)")
     acc.add_argument("--csv", help="CSV of every metric row (default: the report's name with .csv)")

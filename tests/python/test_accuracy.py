@@ -81,9 +81,9 @@ def test_lower_bound_excess_and_left_right_shares_by_construction():
     assert s["left_right_inconsistent_homogeneous"] == pytest.approx(0.10)
     assert s["mu_split_homogeneous"] == pytest.approx(0.05)
     assert s["mu_split_on_split"] == pytest.approx(0.75)
-    rows = pd.DataFrame([{**s, "config": "c", "worn": False}, {**accuracy.score(results, truth, "fr"),
-                                                                  "config": "c", "worn": False}])
-    line = accuracy.summarise(rows, ["config", "worn"]).iloc[0]
+    rows = pd.DataFrame([{**s, "config": "c", "wear": accuracy.AS_CALIBRATED}, {**accuracy.score(results, truth, "fr"),
+                                                                  "config": "c", "wear": accuracy.AS_CALIBRATED}])
+    line = accuracy.summarise(rows, ["config", "wear"]).iloc[0]
     assert line["worst_lower_excess"] == pytest.approx(0.03)
     # fr carries no flags: pooled over both wheels' 800 homogeneous and 800 split samples.
     assert line["lr_inconsistent_homog"] == pytest.approx(40 / 800)
@@ -135,33 +135,39 @@ def test_follow_time_counts_from_the_tyres_excitation_and_an_unprobed_change_has
     assert s["follow_s"] == "unexcited"
     assert math.isnan(s["follow_worst_s"]) and s["changes_excited"] == 0
     # Pooled with fr (excited from 5 s, its ramp from 4.4 s): fl's change counts nowhere.
-    rows = pd.DataFrame([{**s, "config": "c", "worn": False},
-                         {**accuracy.score(results, truth, "fr"), "config": "c", "worn": False}])
-    line = accuracy.summarise(rows, ["config", "worn"]).iloc[0]
+    rows = pd.DataFrame([{**s, "config": "c", "wear": accuracy.AS_CALIBRATED},
+                         {**accuracy.score(results, truth, "fr"), "config": "c", "wear": accuracy.AS_CALIBRATED}])
+    line = accuracy.summarise(rows, ["config", "wear"]).iloc[0]
     assert line["worst_follow_s"] == pytest.approx(0.24, abs=0.006) and line["followed_share"] == 1.0
 
 
-def test_worn_tyre_multiplies_the_files_own_scaling_factors(tmp_path):
+def test_worn_tyres_multiply_the_files_own_scaling_factors_both_ways(tmp_path):
     from tyrefric.magic_formula import MagicFormulaTyre
 
-    (tyre, worn) = accuracy.truth_tyres([SEDAN], tmp_path)
-    assert worn.worn and not tyre.worn and worn.calibration_file == SEDAN
+    (tyre, worn, reversed_) = accuracy.truth_tyres([SEDAN], tmp_path)
+    assert not tyre.worn and worn.worn and reversed_.worn
+    assert (worn.wear, reversed_.wear) == ("worn", "worn_reversed")
+    assert worn.calibration_file == reversed_.calibration_file == SEDAN
     base = MagicFormulaTyre.from_tir(SEDAN).coefficients
     w = MagicFormulaTyre.from_tir(worn.property_file).coefficients
+    r = MagicFormulaTyre.from_tir(reversed_.property_file).coefficients
     for key, factor in accuracy.WEAR_SCALING.items():
         assert w[key] == pytest.approx(base[key] * factor, rel=1e-12), key
+        # The same mismatch the other way: the inverted factor (to the 4 digits it is written with).
+        assert r[key] == pytest.approx(base[key] / factor, rel=1e-4), key
     assert base["LKY"] == pytest.approx(1.0)  # so the worn file's cornering stiffness is 12 % lower
+    assert r["LTR"] < base["LTR"] < w["LTR"]   # and the reversed one's trail shorter than calibrated
 
 
 def test_the_checked_in_scorecard_is_what_a_rerun_gives(tmp_path):
-    """A reduced matrix (the Sedan PAC2002 tyre and its worn variant, three drives, seed 1, every
+    """A reduced matrix (the Sedan PAC2002 tyre and its two worn variants, three drives, seed 1, every
     configuration) rerun here must give exactly the rows of docs/accuracy.csv: the report is
     regenerated whenever the estimator, the simulator or the metrics change."""
     card = accuracy.run([SEDAN], tmp_path, drives=accuracy.REDUCED_DRIVES, seeds=(1,), workers=2)
     checked = pd.read_csv(CHECKED_IN)
     key = ["tyre", "drive", "seed", "config", "wheel"]
     merged = card.rows.merge(checked, on=key, suffixes=("", "_doc"), how="left", validate="one_to_one")
-    assert len(merged) == len(card.rows) == 2 * len(accuracy.REDUCED_DRIVES) * len(accuracy.CONFIGS) * 2
+    assert len(merged) == len(card.rows) == 3 * len(accuracy.REDUCED_DRIVES) * len(accuracy.CONFIGS) * 2
     for column in ("coverage", "median_abs_error", "p95_abs_error", "max_abs_error", "confidently_wrong",
                    "within_2sigma", "valid_samples", "follow_worst_s", "changes_excited"):
         now = merged[column].to_numpy(dtype=float)
@@ -175,10 +181,11 @@ def test_the_checked_in_scorecard_is_what_a_rerun_gives(tmp_path):
     # characteristic (0) is not. (Its worst valid error was more than twice as large, 0.49 against
     # 0.14, until the split used the table's force curve: since, the calibrated estimate is valid on
     # the one sample at the surface step of change_low_to_high, 0.56 off, docs/method.md 8.)
-    summary = card.summary().set_index(["config", "worn"])
-    brush, calibrated = summary.loc[("brush_effective_trail", False)], summary.loc[("calibrated", False)]
+    summary = card.summary().set_index(["config", "wear"])
+    brush, calibrated = (summary.loc[("brush_effective_trail", accuracy.AS_CALIBRATED)],
+                         summary.loc[("calibrated", accuracy.AS_CALIBRATED)])
     assert brush["within_2sigma"] < 0.8 < 0.9 < calibrated["within_2sigma"]
     assert brush["median_of_medians"] > 1.4 * calibrated["median_of_medians"]
-    worn_brush, worn_calibrated = summary.loc[("brush_effective_trail", True)], summary.loc[("calibrated", True)]
+    worn_brush, worn_calibrated = summary.loc[("brush_effective_trail", "worn")], summary.loc[("calibrated", "worn")]
     assert worn_brush["confidently_wrong"] > 0.1 > 10 * worn_calibrated["confidently_wrong"]
-    assert not math.isnan(summary.loc[("calibrated", False), "coverage"])
+    assert not math.isnan(summary.loc[("calibrated", accuracy.AS_CALIBRATED), "coverage"])
