@@ -62,6 +62,12 @@ def test_workflow_writes_config_copy_and_plot(workflow, tmp_path, capsys):
         for k in ("vertical_load_reset_lateral_force_n", "vertical_load_reset_aligning_moment_nm",
                   "vertical_load_reset_moment_std_nm"):
             assert isinstance(written["estimator"].pop(k), float) and k not in original["estimator"]
+        # ... and so does the table's trail error in use (--trail-error, default TRAIL_ERROR_IN_USE).
+        from tyrefric.calibration.characteristic import TRAIL_ERROR_IN_USE
+
+        assert written["estimator"]["model_error"]["trail_relative"] == TRAIL_ERROR_IN_USE
+        assert original["estimator"]["model_error"]["trail_relative"] != TRAIL_ERROR_IN_USE
+        written["estimator"]["model_error"]["trail_relative"] = original["estimator"]["model_error"]["trail_relative"]
     assert written["vehicle"] == original["vehicle"] and written["estimator"] == original["estimator"]
     assert png.read_bytes()[:8] == PNG_SIGNATURE and png.stat().st_size > 5000
     assert f"wrote {out}" in capsys.readouterr().out

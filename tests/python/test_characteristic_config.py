@@ -102,6 +102,11 @@ def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys)
         (moment[hi] - moment[lo]) / (2.0 * np.sqrt(3.0)), abs=2e-4)
     assert abs(forces[1.0][1]) > 1.0  # the residual torque the reset removes is real
     assert moment[hi] - moment[lo] > 1.0  # ... and it changes with the friction level
+    # The table's trail error in use replaces the base config's (calibrate characteristic --trail-error).
+    from tyrefric.calibration.characteristic import TRAIL_ERROR_IN_USE
+
+    assert est["model_error"].pop("trail_relative") == TRAIL_ERROR_IN_USE
+    default["estimator"]["model_error"].pop("trail_relative")
     assert fresh == default
 
 

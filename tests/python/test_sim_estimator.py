@@ -286,9 +286,11 @@ CALIBRATED_BOUNDS = {
 # 10 % at +0.05, fr 12 % at -0.01. (With the demo's table alone, which keeps the bundled car's toe
 # and no reset state, the high-mu outer wheel read 0.34 low on 17 % of the drive once the force
 # curve tightened its sigma: the configuration, not the car, was wrong.)
+# With the table's trail error in use at 15 % instead of 5 % (calibrate characteristic
+# --trail-error, docs/method.md 6): low mu fl 14 %.
 CALIBRATED_COVERAGE = {("steady_high_mu", "fl"): None, ("mu_split", "fl"): None,
                        ("ramp_high_to_low", "fr"): 0.08, ("ramp_high_to_low", "fl"): 0.07,
-                       ("steady_high_mu", "fr"): None, ("steady_low_mu", "fl"): 0.2}
+                       ("steady_high_mu", "fr"): None, ("steady_low_mu", "fl"): 0.1}
 CONSISTENT_INPUTS = {("steady_low_mu", "fr"), ("mu_split", "fr")}
 
 

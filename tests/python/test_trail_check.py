@@ -77,8 +77,12 @@ def test_a_contradicted_hold_stays_unknown_until_a_sample_sets_a_level(tmp_path)
     # the held 0.34 used to make only themselves unknown, so the held value was valid between
     # them until its sigma had grown (measured: 23 valid samples up to 0.62 off on the outer wheel
     # fr, 0.1-0.3 s after the change). The contradiction now holds until a sample is taken.
+    # At the trail error the rule was set with (5 %): with calibrate's default 15 % (docs/method.md 6)
+    # the mu 0.4 part below is mostly unknown too, and the hold would go untested.
     tyre = TYRES / "pacejka2006_205_60R15_ltr05.tir"
-    config = tyrefric.load_config(accuracy.estimator_configs(tyre, tmp_path)["calibrated"])
+    doc = read_document(accuracy.estimator_configs(tyre, tmp_path)["calibrated"])
+    doc["estimator"]["model_error"]["trail_relative"] = 0.05
+    config = tyrefric.config_from_mapping(doc)
     sim = simulate("change_low_to_high", accuracy.sim_config_for(tyre), seed=1, frames=False)
     results = tyrefric.Estimator(config).run(sim.sensors)
     t = results["t"].to_numpy()

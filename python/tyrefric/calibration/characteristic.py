@@ -455,6 +455,12 @@ def _run(args: argparse.Namespace) -> int:
 
     def edit(document) -> None:
         table_of(document, "tyre")["characteristic"] = table
+        # A table is exact for the tyre it came from; in use the trail drifts from it (wear, pressure).
+        import tomlkit
+
+        trail_error = tomlkit.item(args.trail_error)
+        trail_error.comment("the table's trail in use (wear, pressure), of |Mz|: calibrate characteristic --trail-error")
+        table_of(document, "estimator", "model_error")["trail_relative"] = trail_error
         if stiffness is not None:
             table_of(document, "tyre")["cornering_stiffness"] = stiffness
         if reset is not None:
@@ -464,6 +470,13 @@ def _run(args: argparse.Namespace) -> int:
             estimator_table["vertical_load_reset_moment_std_nm"] = round(reset.moment_std, 4)
 
     return finish_edit(args, edit, lambda path: plot(result, path))
+
+
+#: The trail error a calibrated table carries in use: the tyre drifts from its calibration (wear,
+#: inflation pressure) either way, and a trail shorter than the table's reads as a lower mu that no
+#: other check guards. 15 % is the scorecard's worn tyres (trail +15 % and -13 %); with 5 % the
+#: shorter one was confidently wrong on 0.6 % of its valid samples (docs/method.md 6).
+TRAIL_ERROR_IN_USE = 0.15
 
 
 def register(subparsers) -> None:
@@ -482,6 +495,10 @@ def register(subparsers) -> None:
     parser.add_argument("--min-slope", type=float, default=None, metavar="M",
                         help="|dT/du| [m] below which T counts as flat (not observable; default: a quarter of the "
                              "tyre's median zero-slip trail, 0.01 m for t0 = 40 mm)")
+    parser.add_argument("--trail-error", type=float, default=TRAIL_ERROR_IN_USE, metavar="F",
+                        help="the table's trail error in use, of |Mz| (wear and pressure between calibration and "
+                             "use, either way), written as [estimator.model_error] trail_relative "
+                             f"(default {TRAIL_ERROR_IN_USE:g}: the scorecard's worn tyres, docs/method.md 6)")
     parser.add_argument("--mu-tolerance", type=float, default=0.005,
                         help="keep the mu axis / sign split when ignoring it errs by more (default 0.005)")
     parser.set_defaults(func=_run)
