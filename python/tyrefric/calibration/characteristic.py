@@ -453,13 +453,14 @@ def _run(args: argparse.Namespace) -> int:
         grid = sorted(set(loads or trail_workflow.default_loads(pathlib.Path(args.data))) | {1000.0, 8000.0})
         stiffness = cornering_stiffness_table(args.data, grid, parse_scaling(args.tir_scaling))
 
+    import tomlkit
+
+    # A table is exact for the tyre it came from; in use the trail drifts from it (wear, pressure).
+    trail_error = tomlkit.item(args.trail_error)
+    trail_error.comment("the table's trail in use (wear, pressure), of |Mz|: calibrate characteristic --trail-error")
+
     def edit(document) -> None:
         table_of(document, "tyre")["characteristic"] = table
-        # A table is exact for the tyre it came from; in use the trail drifts from it (wear, pressure).
-        import tomlkit
-
-        trail_error = tomlkit.item(args.trail_error)
-        trail_error.comment("the table's trail in use (wear, pressure), of |Mz|: calibrate characteristic --trail-error")
         table_of(document, "estimator", "model_error")["trail_relative"] = trail_error
         if stiffness is not None:
             table_of(document, "tyre")["cornering_stiffness"] = stiffness
