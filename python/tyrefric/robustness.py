@@ -277,7 +277,15 @@ def reading_notes(results: Sequence[FaultResult]) -> str:
         lines.append(f"- Every run recovers within {RECOVERY_WINDOW_S:g} s of the fault's end." if not never else
                      f"- Not recovered within {RECOVERY_WINDOW_S:g} s (\"never\"): "
                      + "; ".join(f"{r.fault} on {r.drive}" for r in never) + ".")
-    lines.append("- The yaw-rate bias is caught by the kinematic check ay = dvy/dt + vx r (docs/monitors.md).")
+        # The yaw rate enters only the bicycle model, whose own inputs cannot tell a bias: what
+        # catches it is the kinematic check ay = dvy/dt + vx r (docs/monitors.md).
+        yaw = [r for r in results if r.fault == "yaw_rate_bias"]
+        if yaw:
+            caught = [r.drive for r in yaw if "kinematics_inconsistent" in r.flags]
+            missed = [r.drive for r in yaw if "kinematics_inconsistent" not in r.flags]
+            lines.append(f"- The yaw-rate bias raises `kinematics_inconsistent` (the check ay = dvy/dt + vx r, "
+                         f"docs/monitors.md) on {len(caught)} of {len(yaw)} drives"
+                         + (f"; not on {', '.join(missed)}." if missed else "."))
     return "\n".join(lines) + "\n"
 
 

@@ -95,7 +95,12 @@ def test_reading_notes_quote_the_table_they_follow():
     assert "on c for some faults" in text
     assert "Not flagged: yaw_rate_bias on c." in text
     assert '("never"): nan_burst on b.' in text
+    assert "raises `kinematics_inconsistent`" in text and "on 0 of 1 drives; not on c." in text
+    caught = rows[:2] + [rb.FaultResult("c", "yaw_rate_bias", "y", 1.5, 2.5, 0.4, 0.0, 0.0, 0.3,
+                                        ["kinematics_inconsistent"])]
+    assert "on 1 of 1 drives." in rb.reading_notes(caught)
     calm = [rb.FaultResult("a", "nan_burst", "n", 1.5, 2.5, 0.0, 0.05, 0.07, 0.2, ["input_out_of_range"])]
     text = rb.reading_notes(calm)
     assert "No fault raises the worst valid error" in text and "Every fault is flagged." in text
     assert "Every run recovers within 2.5 s" in text
+    assert "yaw-rate" not in text  # no such fault in the rows: nothing to say about it
