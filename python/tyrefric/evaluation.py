@@ -243,7 +243,8 @@ def as_frame(errors: Sequence[WheelErrors], drive: str = "") -> pd.DataFrame:
     rows = []
     for e in errors:
         row = asdict(e)
-        row["detection_delays_s"] = " ".join(f"{d:.3f}" for d in e.detection_delays_s) or "-"
+        row["detection_delays_s"] = " ".join(f"{d:.3f}" if np.isfinite(d) else "never"
+                                             for d in e.detection_delays_s) or "-"
         if drive:
             row = {"drive": drive, **row}
         rows.append(row)
@@ -251,7 +252,7 @@ def as_frame(errors: Sequence[WheelErrors], drive: str = "") -> pd.DataFrame:
 
 
 def format_table(frame: pd.DataFrame) -> str:
-    """Fixed-width text table."""
+    """Fixed-width text table; "-" where a number is not defined (no valid sample to judge)."""
     cols = list(frame.columns)
     cells = [[_fmt(v) for v in row] for row in frame.itertuples(index=False)]
     widths = [max(len(str(c)), *(len(r[i]) for r in cells)) if cells else len(str(c)) for i, c in enumerate(cols)]
@@ -262,5 +263,5 @@ def format_table(frame: pd.DataFrame) -> str:
 
 def _fmt(v) -> str:
     if isinstance(v, float):
-        return "nan" if not np.isfinite(v) else f"{v:.3f}"
+        return "-" if not np.isfinite(v) else f"{v:.3f}"
     return str(v)
