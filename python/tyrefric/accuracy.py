@@ -356,11 +356,16 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
     ends = changes[1:] + [float(t[-1])]
     # Each change's follow time from the first excited sample after it; None: never excited
     # before the record ends or the next change (nothing to follow, said as "unexcited").
+    # A change never followed is "unknown" where the estimate stays invalid from that first excited
+    # sample on (an honest answer: nothing printed), "never" where it was valid but not right.
     follow: List[Optional[float]] = []
+    unknown: List[bool] = []
     for c, e in zip(changes, ends):
         excited = np.flatnonzero((t >= c) & (t < e) & (util >= MIN_UTILISATION))
         follow.append(None if excited.size == 0 else evaluation.detection_delay(
             t, est, valid, mu_true, float(t[excited[0]]), tolerance=FOLLOW_TOLERANCE, hold_s=FOLLOW_HOLD_S, t_end=e))
+        unknown.append(excited.size > 0 and not math.isfinite(follow[-1])
+                       and not valid[(t >= t[excited[0]]) & (t <= e)].any())
     excited_follow = [d if math.isfinite(d) else math.inf for d in follow if d is not None]
     n = int(scored.sum())
     k = int(ok.sum())
@@ -390,11 +395,12 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
         "confidently_wrong": float((err > WRONG_THRESHOLD).mean()) if k else nan,
         "within_2sigma": float((err < 2.0 * std[ok]).mean()) if k else nan,
         "mu_true_mean": float(mu_true[scored].mean()) if n else nan,
-        "follow_s": " ".join("unexcited" if d is None else "never" if not math.isfinite(d) else f"{d:.2f}"
-                             for d in follow) or "-",
+        "follow_s": " ".join("unexcited" if d is None else "unknown" if u else "never" if not math.isfinite(d)
+                             else f"{d:.2f}" for d, u in zip(follow, unknown)) or "-",
         "follow_worst_s": max(excited_follow) if excited_follow else nan,
         "changes_excited": len(excited_follow),
         "changes_followed": sum(d <= FOLLOW_GOAL_S for d in excited_follow),
+        "changes_unknown": sum(unknown),
         "lower_bound_excess": float(lower_excess.max()) if lower_excess.size else nan,
         "homogeneous_samples": int(homogeneous.sum()),
         "split_samples": int(split.sum()),
@@ -494,6 +500,8 @@ def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
             "worst_follow_s": float(follow.max()) if len(follow) else float("nan"),  # inf: never followed
             "followed_share": (float(scored["changes_followed"].sum() / scored["changes_excited"].sum())
                                if scored["changes_excited"].sum() else float("nan")),
+            "unknown_share": (float(scored["changes_unknown"].sum() / scored["changes_excited"].sum())
+                              if scored["changes_excited"].sum() else float("nan")),
             "worst_lower_excess": float(g["lower_bound_excess"].max()),
             "lr_inconsistent_homog": _pooled(g, "left_right_inconsistent_homogeneous", "homogeneous_samples"),
             "mu_split_homog": _pooled(g, "mu_split_homogeneous", "homogeneous_samples"),
@@ -665,9 +673,12 @@ utilisation u = |Fy|/(mu Fz) >= {MIN_UTILISATION:g}. "Confidently wrong": valid 
 {WRONG_THRESHOLD:g} off. Follow time: from the first sample after a surface change at which the
 tyre is excited (u >= {MIN_UTILISATION:g}; issue 12: "followed within {FOLLOW_GOAL_S:g} s once the tyre is
 excited again") until the valid estimate is within {FOLLOW_TOLERANCE:g} of the new mu and stays so for
-{FOLLOW_HOLD_S:g} s ("never" if not before the record ends or the next change; "unexcited" if the
-tyre is not excited before then: nothing to follow, and no follow time). `worst_follow_s` is the
-worst over the excited changes, `followed_share` the share of them followed within {FOLLOW_GOAL_S:g} s. `worst_valid_error_any_u` is the worst valid error over all
+{FOLLOW_HOLD_S:g} s ("never" if not before the record ends or the next change; "unknown" if it is
+never, and the estimate is not valid on any sample from the tyre's excitation to then: an honest
+"unknown", nothing printed; "unexcited" if the tyre is not excited before then: nothing to follow,
+and no follow time). `worst_follow_s` is the worst over the excited changes (inf if any is never
+followed), `followed_share` the share of them followed within {FOLLOW_GOAL_S:g} s, `unknown_share` the share
+that stay "unknown" (the rest of them were valid and too slow or wrong). `worst_valid_error_any_u` is the worst valid error over all
 samples after {SKIP_S:g} s whatever the utilisation: what a user sees at low excitation, which the
 u >= {MIN_UTILISATION:g} metrics leave out. `worst_valid_error_off_step` is `worst_valid_error` without the
 samples in the first {1000 * STEP_GRACE_S:g} ms after a truth surface change, which no estimator that

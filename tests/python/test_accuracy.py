@@ -141,6 +141,30 @@ def test_follow_time_counts_from_the_tyres_excitation_and_an_unprobed_change_has
     assert line["worst_follow_s"] == pytest.approx(0.24, abs=0.006) and line["followed_share"] == 1.0
 
 
+def test_an_unfollowed_change_is_unknown_only_if_nothing_was_printed():
+    """A change never followed is "unknown" (an honest answer) when the estimate stays invalid
+    from the tyre's excitation on, and "never" (valid but wrong) as soon as one sample is valid."""
+    n = 800
+    t = np.arange(n) * 0.01
+    valid = t < 3.0  # valid on the old surface only
+    results, truth = _frames(np.zeros(n), np.full(n, 0.5), valid, mu=0.4)
+    for w in ("fl", "fr"):
+        truth[f"surface_mu_{w}"] = np.where(t < 3.0, 0.4, 1.0)
+        truth[f"mu_{w}"] = truth[f"surface_mu_{w}"]
+    s = accuracy.score(results, truth, "fl")
+    assert s["follow_s"] == "unknown" and (s["changes_excited"], s["changes_unknown"]) == (1, 1)
+    # One valid sample of the stale 0.4 after the change: printed and wrong, so "never".
+    flags = results["flags_fl"].to_numpy().copy()
+    flags[600] &= ~int(Flag.estimate_invalid)
+    results["flags_fl"] = flags
+    s = accuracy.score(results, truth, "fl")
+    assert s["follow_s"] == "never" and (s["changes_excited"], s["changes_unknown"]) == (1, 0)
+    rows = pd.DataFrame([{**s, "config": "c", "wear": accuracy.AS_CALIBRATED},
+                         {**accuracy.score(results, truth, "fr"), "config": "c", "wear": accuracy.AS_CALIBRATED}])
+    line = accuracy.summarise(rows, ["config", "wear"]).iloc[0]
+    assert (line["followed_share"], line["unknown_share"]) == (0.0, 0.5)
+
+
 def test_worn_tyres_multiply_the_files_own_scaling_factors_both_ways(tmp_path):
     from tyrefric.magic_formula import MagicFormulaTyre
 
