@@ -364,8 +364,7 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
         excited = np.flatnonzero((t >= c) & (t < e) & (util >= MIN_UTILISATION))
         follow.append(None if excited.size == 0 else evaluation.detection_delay(
             t, est, valid, mu_true, float(t[excited[0]]), tolerance=FOLLOW_TOLERANCE, hold_s=FOLLOW_HOLD_S, t_end=e))
-        unknown.append(excited.size > 0 and not math.isfinite(follow[-1])
-                       and not valid[(t >= t[excited[0]]) & (t <= e)].any())
+        unknown.append(excited.size > 0 and evaluation.stays_unknown(t, valid, float(t[excited[0]]), e))
     excited_follow = [d if math.isfinite(d) else math.inf for d in follow if d is not None]
     n = int(scored.sum())
     k = int(ok.sum())
@@ -395,8 +394,7 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
         "confidently_wrong": float((err > WRONG_THRESHOLD).mean()) if k else nan,
         "within_2sigma": float((err < 2.0 * std[ok]).mean()) if k else nan,
         "mu_true_mean": float(mu_true[scored].mean()) if n else nan,
-        "follow_s": " ".join("unexcited" if d is None else "unknown" if u else "never" if not math.isfinite(d)
-                             else f"{d:.2f}" for d, u in zip(follow, unknown)) or "-",
+        "follow_s": " ".join(evaluation.follow_label(d, u, digits=2) for d, u in zip(follow, unknown)) or "-",
         "follow_worst_s": max(excited_follow) if excited_follow else nan,
         "changes_excited": len(excited_follow),
         "changes_followed": sum(d <= FOLLOW_GOAL_S for d in excited_follow),

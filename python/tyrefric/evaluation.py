@@ -12,7 +12,7 @@ in ``flags_<wheel>``. Nothing else (age of the last update, σ) is second-guesse
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import List, Optional, Sequence
 
 import numpy as np
@@ -108,6 +108,7 @@ class WheelErrors:
     mu_used_rmse: float      # estimator μ_used vs true |Fy|/Fz, all samples [-]
     mu_available_rmse: float  # estimator μ_available vs truth, valid samples [-]
     detection_delays_s: List[float]  # per surface change: time until the estimate follows (nan: never)
+    changes_unknown: List[bool] = field(default_factory=list)  # per change: nothing valid after it
 
 
 def surface_changes(truth: pd.DataFrame, wheel: str, min_step: float = 0.1) -> List[float]:
@@ -137,6 +138,23 @@ def detection_delay(t: np.ndarray, estimate: np.ndarray, valid: np.ndarray, mu_t
     return float("nan") if start is None else float(start - t_change)
 
 
+def stays_unknown(t: np.ndarray, valid: np.ndarray, t_from: float, t_end: float) -> bool:
+    """True if no sample from ``t_from`` to ``t_end`` is valid: after a surface change the
+    estimator printed nothing (an honest "unknown"), which a follow time of nan alone does not
+    tell from an estimate that was valid and wrong ("never")."""
+    return not bool(np.any(valid & (t >= t_from) & (t <= t_end)))
+
+
+def follow_label(delay: Optional[float], unknown: bool, digits: int = 3) -> str:
+    """One change's follow time as printed: seconds, "unknown" (nothing valid after it), "never"
+    (valid but not followed) or, for ``delay`` None, "unexcited" (nothing to follow)."""
+    if delay is None:
+        return "unexcited"
+    if unknown:
+        return "unknown"
+    return f"{delay:.{digits}f}" if np.isfinite(delay) else "never"
+
+
 def evaluate(results: pd.DataFrame, truth: pd.DataFrame, wheels: Sequence[str] = WHEELS,
              *, follow_tolerance: float = 0.15, estimate: str = "mu_potential") -> List[WheelErrors]:
     check_time_bases(results, truth)
@@ -160,6 +178,7 @@ def evaluate(results: pd.DataFrame, truth: pd.DataFrame, wheels: Sequence[str] =
         ends = changes[1:] + [t[-1]]
         delays = [detection_delay(t, est, valid, mu_true, c, tolerance=follow_tolerance, t_end=e)
                   for c, e in zip(changes, ends)]
+        unknown = [stays_unknown(t, valid, c, e) for c, e in zip(changes, ends)]
         n_valid = int(valid.sum())
         nan = float("nan")
         out.append(WheelErrors(
@@ -176,6 +195,7 @@ def evaluate(results: pd.DataFrame, truth: pd.DataFrame, wheels: Sequence[str] =
             mu_used_rmse=float(np.sqrt(np.nanmean((used - used_true) ** 2))),
             mu_available_rmse=float(np.sqrt(np.mean((avail - avail_true)[valid] ** 2))) if n_valid else nan,
             detection_delays_s=delays,
+            changes_unknown=unknown,
         ))
     return out
 
@@ -243,8 +263,8 @@ def as_frame(errors: Sequence[WheelErrors], drive: str = "") -> pd.DataFrame:
     rows = []
     for e in errors:
         row = asdict(e)
-        row["detection_delays_s"] = " ".join(f"{d:.3f}" if np.isfinite(d) else "never"
-                                             for d in e.detection_delays_s) or "-"
+        unknown = row.pop("changes_unknown") or [False] * len(e.detection_delays_s)
+        row["detection_delays_s"] = " ".join(follow_label(d, u) for d, u in zip(e.detection_delays_s, unknown)) or "-"
         if drive:
             row = {"drive": drive, **row}
         rows.append(row)

@@ -105,3 +105,23 @@ def test_replay_then_evaluate_matches_the_demo_path(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "tyrefric", "evaluate", str(out), str(paths["truth"])],
                           check=True, capture_output=True, text=True)
     assert proc.stdout.strip() == demo_numbers.strip()
+
+
+def test_an_unfollowed_change_prints_unknown_if_nothing_was_valid_after_it_and_never_otherwise():
+    """The demo's and `tyrefric evaluate`'s follow column tells an honest "unknown" (nothing valid
+    after the change) from an estimate that was valid and not right ("never")."""
+    n = 800
+    truth = _truth(n)
+    t = truth["t"].to_numpy()
+    for w in ("fl", "fr"):
+        truth[f"surface_mu_{w}"] = np.where(t < 2.0, 0.6, 1.0)
+        truth[f"mu_{w}"] = truth[f"surface_mu_{w}"]
+    invalid = int(Flag.estimate_invalid)
+    flags_fl = np.where(t < 2.0, 0, invalid)                      # nothing valid after the change
+    flags_fr = np.where((t < 2.0) | (np.abs(t - 3.0) < 1e-9), 0, invalid)  # one stale 0.6 valid at 3 s
+    results = _results(flags_fl, flags_fr, t=t, mu=0.6)
+    fl, fr = evaluation.evaluate(results, truth)
+    assert (fl.changes_unknown, fr.changes_unknown) == ([True], [False])
+    assert np.isnan(fl.detection_delays_s[0]) and np.isnan(fr.detection_delays_s[0])
+    assert evaluation.as_frame([fl, fr])["detection_delays_s"].tolist() == ["unknown", "never"]
+    assert evaluation.follow_label(None, False) == "unexcited" and evaluation.follow_label(0.25, False) == "0.250"

@@ -214,8 +214,8 @@ def _print_summary(reports, chain_name: str, out_dir: pathlib.Path, stream=None)
     print("a_eff = 3 t0; calibrated_table = the truth tyre's calibrated characteristic (docs/characteristic.md)",
           file=stream)
     print("mu_used / mu_available: truth / estimate means; follow: time to follow each surface change [s]", file=stream)
-    print("'-': no valid sample to judge (the estimator said 'unknown' throughout); 'never': a change not "
-          "followed before the record ends", file=stream)
+    print("'-': no valid sample to judge (the estimator said 'unknown' throughout); a change 'unknown': "
+          "nothing valid after it, 'never': valid after it but not followed", file=stream)
     view = pd.DataFrame({
         "drive": table["drive"], "estimator": table["estimator"], "wheel": table["wheel"],
         "mu_true": table["mu_true_mean"], "mu_pot": table["mu_estimate_mean"], "bias": table["bias"],
