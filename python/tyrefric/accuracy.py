@@ -674,8 +674,8 @@ excited again") until the valid estimate is within {FOLLOW_TOLERANCE:g} of the n
 {FOLLOW_HOLD_S:g} s ("never" if not before the record ends or the next change; "unknown" if it is
 never, and the estimate is not valid on any sample from the tyre's excitation to then: an honest
 "unknown", nothing printed; "unexcited" if the tyre is not excited before then: nothing to follow,
-and no follow time). `worst_follow_s` is the worst over the excited changes (inf if any is never
-followed), `followed_share` the share of them followed within {FOLLOW_GOAL_S:g} s, `unknown_share` the share
+and no follow time). `worst_follow_s` is the worst over the excited changes ("never" if any of
+them is not followed), `followed_share` the share of them followed within {FOLLOW_GOAL_S:g} s, `unknown_share` the share
 that stay "unknown" (the rest of them were valid and too slow or wrong). `worst_valid_error_any_u` is the worst valid error over all
 samples after {SKIP_S:g} s whatever the utilisation: what a user sees at low excitation, which the
 u >= {MIN_UTILISATION:g} metrics leave out. `worst_valid_error_off_step` is `worst_valid_error` without the
