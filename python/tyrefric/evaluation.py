@@ -109,6 +109,10 @@ class WheelErrors:
     mu_available_rmse: float  # estimator μ_available vs truth, valid samples [-]
     detection_delays_s: List[float]  # per surface change: time until the estimate follows (nan: never)
     changes_unknown: List[bool] = field(default_factory=list)  # per change: nothing valid after it
+    # The published lower bound mu_potential_lower over every sample, valid or not (nan without
+    # that column): what the estimator still says where the estimate itself is unknown.
+    mu_lower_mean: float = float("nan")
+    mu_lower_worst_excess: float = float("nan")  # max(bound - truth): must stay <= about 0
 
 
 def surface_changes(truth: pd.DataFrame, wheel: str, min_step: float = 0.1) -> List[float]:
@@ -179,6 +183,8 @@ def evaluate(results: pd.DataFrame, truth: pd.DataFrame, wheels: Sequence[str] =
         delays = [detection_delay(t, est, valid, mu_true, c, tolerance=follow_tolerance, t_end=e)
                   for c, e in zip(changes, ends)]
         unknown = [stays_unknown(t, valid, c, e) for c, e in zip(changes, ends)]
+        lower = column(results, "mu_potential_lower", w) if has_column(results, "mu_potential_lower", w) else None
+        bounded = np.isfinite(lower) if lower is not None else np.zeros(t.size, dtype=bool)
         n_valid = int(valid.sum())
         nan = float("nan")
         out.append(WheelErrors(
@@ -196,6 +202,8 @@ def evaluate(results: pd.DataFrame, truth: pd.DataFrame, wheels: Sequence[str] =
             mu_available_rmse=float(np.sqrt(np.mean((avail - avail_true)[valid] ** 2))) if n_valid else nan,
             detection_delays_s=delays,
             changes_unknown=unknown,
+            mu_lower_mean=float(lower[bounded].mean()) if bounded.any() else nan,
+            mu_lower_worst_excess=float((lower - mu_true)[bounded].max()) if bounded.any() else nan,
         ))
     return out
 

@@ -125,3 +125,20 @@ def test_an_unfollowed_change_prints_unknown_if_nothing_was_valid_after_it_and_n
     assert np.isnan(fl.detection_delays_s[0]) and np.isnan(fr.detection_delays_s[0])
     assert evaluation.as_frame([fl, fr])["detection_delays_s"].tolist() == ["unknown", "never"]
     assert evaluation.follow_label(None, False) == "unexcited" and evaluation.follow_label(0.25, False) == "0.250"
+
+
+def test_the_lower_bound_is_judged_on_every_sample_valid_or_not():
+    """mu_potential_lower is what the estimator says where its estimate is unknown: its mean and
+    its worst excess over the truth count every sample; without the column there is nothing."""
+    n = 400
+    truth = _truth(n, mu=0.6)
+    invalid = int(Flag.estimate_invalid)
+    results = _results(np.full(n, invalid), t=truth["t"].to_numpy())
+    (e,) = evaluation.evaluate(results, truth, wheels=("fl",))
+    assert np.isnan(e.mu_lower_mean) and np.isnan(e.mu_lower_worst_excess)
+    results["mu_potential_lower_fl"] = np.where(np.arange(n) < 100, 0.2, 0.4)
+    results.loc[300, "mu_potential_lower_fl"] = 0.65  # one sample above the truth
+    (e,) = evaluation.evaluate(results, truth, wheels=("fl",))
+    assert e.coverage == 0.0
+    assert e.mu_lower_mean == pytest.approx((100 * 0.2 + 299 * 0.4 + 0.65) / n)
+    assert e.mu_lower_worst_excess == pytest.approx(0.05)

@@ -214,6 +214,7 @@ def _print_summary(reports, chain_name: str, out_dir: pathlib.Path, stream=None)
     print("a_eff = 3 t0; calibrated_table = the truth tyre's calibrated characteristic (docs/characteristic.md)",
           file=stream)
     print("mu_used / mu_available: truth / estimate means; follow: time to follow each surface change [s]", file=stream)
+    print("lower: mean of the published lower bound mu_potential_lower over every sample, valid or not", file=stream)
     print("'-': no valid sample to judge (the estimator said 'unknown' throughout); a change 'unknown': "
           "nothing valid after it, 'never': valid after it but not followed", file=stream)
     view = pd.DataFrame({
@@ -222,6 +223,7 @@ def _print_summary(reports, chain_name: str, out_dir: pathlib.Path, stream=None)
         "rmse": table["rmse"], "p95": table["p95_abs_error"], "valid": table["coverage"],
         "used_true": table["mu_used_true_mean"], "used_est": table["mu_used_estimate_mean"],
         "avail_true": table["mu_available_true_mean"], "avail_est": table["mu_available_estimate_mean"],
+        "lower": table["mu_lower_mean"],
         "follow_s": table["detection_delays_s"],
     })
     print(evaluation.format_table(view), file=stream)
