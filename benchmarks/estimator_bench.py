@@ -368,6 +368,8 @@ def numpy_estimate(config, df: pd.DataFrame) -> dict:
     mu_max, k_lower = te["mu_max"], te["lower_bound_sigmas"]
     max_std = te["monitors"]["max_valid_std"]
     assert te["lateral_force_split"] == "slip_angle" and d["tyre"]["characteristic"] == "brush"
+    # The bundled brush drops the samples without a value; the reference has no linearised path.
+    assert not t["fusion"]["linearise_lower_bounds"]
     stiff = doc["tyre"]["cornering_stiffness"]
     n = len(df)
     tt = df["t"].to_numpy()

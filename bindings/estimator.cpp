@@ -414,6 +414,7 @@ py::dict config_dict(const EstimatorConfig& c) {
   f["change_drift_sigma"] = e.fusion.change_drift_sigma, f["change_threshold_sigma"] = e.fusion.change_threshold_sigma;
   f["trail_contradiction_sigma"] = e.fusion.trail_contradiction_sigma;
   f["min_updates"] = e.fusion.min_updates;
+  f["linearise_lower_bounds"] = e.fusion.linearise_lower_bounds;
   est["fusion"] = f;
   py::dict tl;
   tl["enabled"] = e.trail_learner.enabled, tl["fz_bin_edges"] = e.trail_learner.fz_bin_edges;

@@ -68,6 +68,10 @@ def test_workflow_writes_config_copy_and_plot(workflow, tmp_path, capsys):
         assert written["estimator"]["model_error"]["trail_relative"] == TRAIL_ERROR_IN_USE
         assert original["estimator"]["model_error"]["trail_relative"] != TRAIL_ERROR_IN_USE
         written["estimator"]["model_error"]["trail_relative"] = original["estimator"]["model_error"]["trail_relative"]
+        # ... and the table's samples without a value are read against the estimate (docs/method.md 6).
+        assert written["estimator"]["fusion"]["linearise_lower_bounds"] is True
+        assert original["estimator"]["fusion"]["linearise_lower_bounds"] is False
+        written["estimator"]["fusion"]["linearise_lower_bounds"] = False
     assert written["vehicle"] == original["vehicle"] and written["estimator"] == original["estimator"]
     assert png.read_bytes()[:8] == PNG_SIGNATURE and png.stat().st_size > 5000
     assert f"wrote {out}" in capsys.readouterr().out

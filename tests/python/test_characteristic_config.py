@@ -107,6 +107,10 @@ def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys)
 
     assert est["model_error"].pop("trail_relative") == TRAIL_ERROR_IN_USE
     default["estimator"]["model_error"].pop("trail_relative")
+    # ... and reads the samples it cannot invert against the estimate (docs/method.md 6, "Lower
+    # bounds as measurements"), which the brush default does not.
+    assert est["fusion"].pop("linearise_lower_bounds") is True
+    assert default["estimator"]["fusion"].pop("linearise_lower_bounds") is False
     assert fresh == default
 
 

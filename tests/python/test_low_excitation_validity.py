@@ -55,6 +55,10 @@ def calibrated(tmp_path_factory):
     # calibrate's default 15 % (docs/method.md 6) this stretch is unknown with either one off.
     doc = read_document(accuracy.estimator_configs(TYRE, tmp_path_factory.mktemp("low_excitation"))["calibrated"])
     doc["estimator"]["model_error"]["trail_relative"] = 0.05
+    # ... and with the samples without a value dropped, as they were measured: read against the
+    # estimate (docs/method.md 6, "Lower bounds as measurements") they keep the fusion off the low
+    # tail that made the weaker levels wrong here.
+    doc["estimator"]["fusion"]["linearise_lower_bounds"] = False
     return doc
 
 
@@ -88,3 +92,11 @@ def test_a_weaker_upper_end_is_confidently_wrong_where_the_bundled_ones_are_not(
     worst, valid = _outer_wheel_on_high_mu(calibrated, seed)
     assert worst <= 0.15
     assert valid > 500
+    # The calibration's own setting, those samples read against the estimate: right with the
+    # weaker level too.
+    fusion = dict(calibrated["estimator"]["fusion"], linearise_lower_bounds=True)
+    linearised = dict(calibrated, estimator=dict(calibrated["estimator"], fusion=fusion))
+    for levels in ({}, weaker):
+        worst, valid = _outer_wheel_on_high_mu(linearised, seed, **levels)
+        assert worst <= 0.15
+        assert valid > 500

@@ -24,17 +24,24 @@ def test_a_shorter_trail_than_calibrated_is_unknown_with_the_trail_error_in_use_
     # 0.15 off with 5 % (the estimate about 0.16 low), none valid with 15 %.
     sim = simulate("circle_mu06_ccw", accuracy.sim_config_for(reversed_.property_file), seed=1, frames=False)
 
-    def wrong_and_valid(trail_error):
+    def wrong_and_valid(trail_error, linearise=False):
         doc = dict(document)
         doc["estimator"] = dict(document["estimator"])
         doc["estimator"]["model_error"] = dict(document["estimator"]["model_error"], trail_relative=trail_error)
+        doc["estimator"]["fusion"] = dict(document["estimator"]["fusion"], linearise_lower_bounds=linearise)
         results = tyrefric.Estimator(tyrefric.config_from_mapping(doc)).run(sim.sensors)
         s = accuracy.score(results, sim.truth, "fr")
         t = results["t"].to_numpy()
         low = results["mu_potential_fr"].to_numpy() < evaluation.truth_at(sim.truth, t, "mu", "fr")
         return s["wrong_samples"], s["valid_samples"], bool(low[evaluation.valid_mask(results, "fr")].all())
 
+    # The trail error alone, with the samples without a value dropped (docs/method.md 6, "Lower
+    # bounds as measurements", off):
     wrong, valid, all_low = wrong_and_valid(0.05)
     assert wrong > 50 and valid > 500 and all_low  # confidently low, never high: the unguarded side
     wrong, valid, _ = wrong_and_valid(TRAIL_ERROR_IN_USE)
+    assert wrong == 0
+    # ... and as the calibration writes it, with them read against the estimate: none either.
+    assert document["estimator"]["fusion"]["linearise_lower_bounds"] is True
+    wrong, valid, _ = wrong_and_valid(TRAIL_ERROR_IN_USE, linearise=True)
     assert wrong == 0

@@ -303,6 +303,7 @@ TuningConfig read_tuning(TableReader r) {
     t.fusion.change_threshold_sigma = f.number_in_or("change_threshold_sigma", 0.0, 100.0, 0.0);
     t.fusion.trail_contradiction_sigma = f.number_in_or("trail_contradiction_sigma", 0.0, 100.0, 0.0);
     t.fusion.min_updates = static_cast<int>(f.integer_in_or("min_updates", 0, 1000000, 0));
+    t.fusion.linearise_lower_bounds = f.boolean_or("linearise_lower_bounds", false);
     f.finish();
   }
   if (auto l = r.table_if("trail_learner")) {

@@ -380,13 +380,29 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   }
   // A sample whose upper end is unbounded says only "at least": no value for the fusion.
   bool value = observable && plausible && inv.upper_bounded;
+  double sample_std = inv.mu_potential_std, model_std = inv.mu_potential_model_std;
+  double sample_mu = inv.mu_potential;
+  // A sample that gives no value still says where its trail lies: its residual against the
+  // estimate, linearised there, is a measurement of mu whose sigma is read at the estimate, not at
+  // the sample's own noisy point. Dropping these samples left the fusion the low tail, a value
+  // biased low (docs/method.md 6, "Lower bounds as measurements"). Not at full sliding, where the
+  // trail falls too steeply for a linearisation, and not before there is an estimate to read at.
+  bool linearised = false;
+  if (!value && config_.estimator.fusion.linearise_lower_bounds && plausible && r.valid && r.sensitivity < 0.0 &&
+      w.fusion.updates() > 0 && (flags & bit(Flag::full_sliding)) == 0) {
+    const double slope = -r.sensitivity;
+    value = linearised = true;
+    sample_mu = w.fusion.mean() + r.residual / slope;
+    sample_std = r.sample_std / slope;
+    model_std = std::fmin(sample_std, r.model_std / slope);
+  }
   // Nor one that is bounded only thanks to its own noise: read where the samples lie (their mean
   // trail at this Fy and Fz), an error they all share may make it no sliding at all. Then the
   // estimate is not bounded at this excitation and is unknown; otherwise that distance is its
-  // model sigma here (docs/method.md 6, "The estimate's upper end").
-  double sample_std = inv.mu_potential_std, model_std = inv.mu_potential_model_std;
+  // model sigma here (docs/method.md 6, "The estimate's upper end"). A linearised sample has no value
+  // of its own that its noise could have bounded.
   bool estimate_unbounded = false;
-  if (value && r.valid && w.fusion.has_trail_offset() && config_.estimator.model_upper_bound_sigmas > 0.0) {
+  if (value && !linearised && r.valid && w.fusion.has_trail_offset() && config_.estimator.model_upper_bound_sigmas > 0.0) {
     const EstimateUpperEnd e =
         inversion_.estimate_upper_end(stage.mirror * fy, fz, a, r.predicted + w.fusion.trail_offset());
     if (!e.bounded) {
@@ -398,7 +414,7 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
       sample_std = std::fmax(sample_std, model_std);
     }
   }
-  const FusionOutcome outcome = w.fusion.step(dt, value, inv.mu_potential, sample_std, model_std);
+  const FusionOutcome outcome = w.fusion.step(dt, value, sample_mu, sample_std, model_std);
   // Bounds (docs/method.md 6): mu >= mu_used, so mu_used - k sigma is a lower bound from this sample
   // alone; the fused estimate is lifted to it. Only from a sample the monitors trust.
   constexpr std::uint32_t kBoundBlocking = bit(Flag::low_speed) | bit(Flag::stale_input) |

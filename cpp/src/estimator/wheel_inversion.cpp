@@ -47,10 +47,15 @@ TrailResidual WheelInversion::trail_residual(double fy, double mz, double fz, do
   const double d_f = -(t + p.d_du * u) / f, d_mz = 1.0 / f, d_fz = p.d_du * u / fz, d_mu = p.d_du * u / mu;
   // Only the brush's T depends on a (predict_trail checked a > 0 for it).
   const double d_a = characteristic_.kind() == tyre::TyreCharacteristic::Kind::brush ? -p.trail / half_length : 0.0;
-  const double variance = std::pow(d_mz * sample.mz_std, 2) + std::pow(d_f * sample.fy_std, 2) + std::pow(d_fz * sigma_.wheel_load, 2) +
-                          std::pow(d_a * sigma_.half_length, 2) + std::pow(d_mu * mu_std, 2);
+  const double own = std::pow(d_mz * sample.mz_std, 2) + std::pow(d_f * sample.fy_std, 2) +
+                     std::pow(d_fz * sigma_.wheel_load, 2) + std::pow(d_a * sigma_.half_length, 2);
+  const double variance = own + std::pow(d_mu * mu_std, 2);
+  const MomentSigmas ms = sigmas(fy, mz);
   out.predicted = p.trail;
   out.residual = t - p.trail;
+  out.sensitivity = d_mu;
+  out.sample_std = std::sqrt(own);
+  out.model_std = std::hypot(d_mz * ms.model_mz, d_f * ms.model_fy);
   out.normalised = variance > 0.0 ? (t - p.trail) / std::sqrt(variance) : 0.0;
   out.valid = variance > 0.0 && std::isfinite(out.normalised);
   return out;

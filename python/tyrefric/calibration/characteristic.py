@@ -459,9 +459,15 @@ def _run(args: argparse.Namespace) -> int:
     trail_error = tomlkit.item(args.trail_error)
     trail_error.comment("the table's trail in use (wear, pressure), of |Mz|: calibrate characteristic --trail-error")
 
+    # A table's trail prediction holds beyond its inversion's reach (the brush's a/3 limit does not,
+    # its real trail being longer): samples it cannot invert are read against the estimate.
+    linearise = tomlkit.item(True)
+    linearise.comment("samples without a value enter linearised at the estimate: calibrate characteristic")
+
     def edit(document) -> None:
         table_of(document, "tyre")["characteristic"] = table
         table_of(document, "estimator", "model_error")["trail_relative"] = trail_error
+        table_of(document, "estimator", "fusion")["linearise_lower_bounds"] = linearise
         if stiffness is not None:
             table_of(document, "tyre")["cornering_stiffness"] = stiffness
         if reset is not None:

@@ -256,6 +256,19 @@ TEST(CharacteristicConfig, TrailResidualIsItsClosedFormWithTheSamplesSigmas) {
       const double sigma = std::sqrt(std::pow(d_mz * s_mz, 2) + std::pow(d_f * s_fy, 2) + std::pow(d_fz * sd.wheel_load, 2) +
                                      std::pow(d_a * sd.half_length, 2) + std::pow(d_mu * mu_std, 2));
       EXPECT_NEAR(r.normalised, (trail - t_model) / sigma, 1e-9 * std::max(1.0, std::fabs(r.normalised)));
+      // As a measurement of mu (docs/method.md 6, "Lower bounds as measurements"): dr/dmu, also as
+      // the residual's central difference in mu, and its sigma without the estimate's, and the
+      // model-error part of that (the relative and absolute Mz terms, the relative Fy term).
+      EXPECT_NEAR(r.sensitivity, d_mu, 1e-9 * std::fabs(d_mu));
+      const double h = 1e-5;
+      const double r_up = inversion.trail_residual(fy, mz, fz, a, mu + h, mu_std, sample).residual;
+      const double r_down = inversion.trail_residual(fy, mz, fz, a, mu - h, mu_std, sample).residual;
+      EXPECT_NEAR(r.sensitivity, (r_up - r_down) / (2.0 * h), 1e-6 * std::fabs(d_mu));
+      EXPECT_LT(r.sensitivity, 0.0);
+      EXPECT_NEAR(r.sample_std, std::sqrt(sigma * sigma - std::pow(d_mu * mu_std, 2)), 1e-12);
+      const double model_mz = std::hypot(me.trail_relative * std::fabs(mz), std::hypot(me.aligning_moment, me.reset_moment));
+      EXPECT_NEAR(r.model_std, std::hypot(d_mz * model_mz, d_f * me.lateral_force_relative * f), 1e-12);
+      EXPECT_LT(r.model_std, r.sample_std);
       EXPECT_NEAR(sample.fy_std, s_fy, 1e-9);
       EXPECT_NEAR(sample.mz_std, s_mz, 1e-9);
       // The sample's sigmas are what it reads: without them the same residual is sharper.

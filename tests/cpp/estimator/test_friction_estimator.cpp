@@ -603,3 +603,55 @@ TEST(ClosedLoop, AChangeToATyreThatNoLongerSlidesMakesTheHeldEstimateUnknownAtOn
   const std::vector<bool> off = run(0.0, 0.0);  // the bound can fail: without the check it stays "valid"
   EXPECT_FALSE(off.front());
 }
+
+// docs/method.md 6, "Lower bounds as measurements": with a noisy tie-rod chain, the samples whose
+// noise lengthened their trail have an unbounded upper end and give no value, so the fusion sees
+// only the low tail and settles below the truth. Read against the estimate instead (the residual
+// linearised there), they pull it back: the fused mean is nearer the truth than without them.
+TEST(ClosedLoop, LinearisedLowerBoundsRemoveTheCensoredSamplesBias) {
+  EstimatorConfig c = default_config();
+  c.estimator.input_std.aligning_moment = 3.0;  // what the noise below gives
+  // Only the left tie rod is noisy here: the other signals, held exactly, are not stuck sensors.
+  c.estimator.monitors.input_health.enabled = false;
+  // lambda 0.75: a trail 1.75 sigma longer is already full adhesion on a good share of the samples.
+  const double vx = 12.0, radius = 40.0, lambda = 0.75;
+  const auto [mu_fl, mu_fr] = tyrefric::testing::mu_for_adhesion(c, vx, radius, lambda, lambda);
+  tyrefric::testing::CorneringTruth truth;
+  const SensorSample clean = tyrefric::testing::steady_cornering(c, 0.0, vx, radius, mu_fl, mu_fr, &truth);
+  ASSERT_TRUE(truth.feasible);
+  const auto mean_error = [&](bool linearise, double* valid_share, double* accepted_share) {
+    EstimatorConfig cfg = c;
+    cfg.estimator.fusion.linearise_lower_bounds = linearise;
+    FrictionEstimator est(cfg);
+    std::mt19937 rng(7);
+    // About 3 N m of Mz through a tie-rod lever arm of about 0.14 m.
+    std::normal_distribution<double> noise(0.0, 3.0 / 0.14);
+    double sum = 0.0;
+    int n = 0, valid = 0, accepted = 0;
+    for (int k = 0; k < 3000; ++k) {
+      SensorSample s = clean;
+      s.t = k * kDt;
+      s.tie_rod_force_fl += noise(rng);
+      const FrictionState st = est.step(s);
+      if (k >= 1000) {
+        sum += st.fl.mu_potential;
+        ++n;
+        valid += has(st.fl.flags, Flag::estimate_invalid) ? 0 : 1;
+        accepted += has(st.fl.flags, Flag::measurement_accepted) ? 1 : 0;
+      }
+    }
+    *valid_share = static_cast<double>(valid) / n;
+    *accepted_share = static_cast<double>(accepted) / n;
+    return sum / n - mu_fl;
+  };
+  double valid_dropped = 0.0, valid_linearised = 0.0, taken_dropped = 0.0, taken_linearised = 0.0;
+  const double dropped = mean_error(false, &valid_dropped, &taken_dropped);
+  const double linearised = mean_error(true, &valid_linearised, &taken_linearised);
+  SCOPED_TRACE(::testing::Message() << "mu " << mu_fl << ": mean error dropped " << dropped << " (samples taken "
+                                    << taken_dropped << ", valid " << valid_dropped << "), linearised " << linearised
+                                    << " (" << taken_linearised << ", " << valid_linearised << ")");
+  EXPECT_LT(taken_dropped, 0.9);    // a share of the samples are lower bounds only ...
+  EXPECT_LT(dropped, -0.05);        // ... and without them the estimate sits in the low tail
+  EXPECT_GT(taken_linearised, 0.99);
+  EXPECT_LT(std::fabs(linearised), 0.2 * std::fabs(dropped));  // reading them against the estimate removes it
+}

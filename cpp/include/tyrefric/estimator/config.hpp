@@ -102,6 +102,10 @@ struct FusionConfig {
   // An estimate is reported valid only after this many samples have been taken since it
   // (re)started (reset, reacquisition, re-opening): a few samples are not an average [-].
   int min_updates = 0;
+  // A sample that gives no value (its trail too long to invert, or its upper end unbounded) enters
+  // as its trail residual linearised at the estimate, instead of being dropped: dropping them leaves
+  // the fusion the low tail of the samples (docs/method.md 6, "Lower bounds as measurements").
+  bool linearise_lower_bounds = false;
 };
 
 struct TrailLearnerConfig {

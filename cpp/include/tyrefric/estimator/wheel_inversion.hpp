@@ -43,6 +43,11 @@ struct TrailResidual {
   double predicted = 0.0;   // T [m]
   double residual = 0.0;    // t - T [m]
   bool valid = false;       // false: no prediction at this mu (out of the model's reach)
+  // The residual as a measurement of mu, linearised at mu (docs/method.md 6, "Lower bounds as
+  // measurements"): r + sensitivity (mu' - mu) = 0 at the mu' the sample says.
+  double sensitivity = 0.0;  // dr/dmu along u = |Fy|/(mu Fz), negative on a branch [m]
+  double sample_std = 0.0;   // sigma of r from this sample's inputs alone, without the estimate's [m]
+  double model_std = 0.0;    // ... its model-error part, correlated from sample to sample [m]
 };
 
 // The fused estimate read where its samples lie (docs/method.md 6, "The estimate's upper end").
