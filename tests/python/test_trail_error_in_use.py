@@ -16,12 +16,13 @@ from tyrefric.sim.run import simulate
 TYRE = pathlib.Path(__file__).resolve().parents[2] / "tests" / "data" / "tyres" / "pacejka2006_205_60R15_ltr05.tir"
 
 
-def test_a_shorter_trail_than_calibrated_is_unknown_with_the_trail_error_in_use_not_confidently_low(tmp_path):
+def test_a_shorter_trail_than_calibrated_is_not_read_confidently_low_with_the_trail_error_in_use(tmp_path):
     reversed_ = next(t for t in accuracy.truth_tyres([TYRE], tmp_path / "tyres") if t.wear == "worn_reversed")
     document = read_document(accuracy.estimator_configs(TYRE, tmp_path / "configs")["calibrated"])
     assert document["estimator"]["model_error"]["trail_relative"] == TRAIL_ERROR_IN_USE
     # The outer wheel on the mu 0.6 circle (seed 1): measured 149 of 968 valid samples more than
-    # 0.15 off with 5 % (the estimate about 0.16 low), none valid with 15 %.
+    # 0.15 off with 5 % (the estimate about 0.16 low), none valid with 15 %, with the samples
+    # without a value dropped (docs/method.md 6, "Model error").
     sim = simulate("circle_mu06_ccw", accuracy.sim_config_for(reversed_.property_file), seed=1, frames=False)
 
     def wrong_and_valid(trail_error, linearise=False):
@@ -39,9 +40,11 @@ def test_a_shorter_trail_than_calibrated_is_unknown_with_the_trail_error_in_use_
     # bounds as measurements", off):
     wrong, valid, all_low = wrong_and_valid(0.05)
     assert wrong > 50 and valid > 500 and all_low  # confidently low, never high: the unguarded side
-    wrong, valid, _ = wrong_and_valid(TRAIL_ERROR_IN_USE)
+    wrong, valid, _ = wrong_and_valid(0.15)
     assert wrong == 0
-    # ... and as the calibration writes it, with them read against the estimate: none either.
+    # As the calibration writes it, those samples read against the estimate (the fusion no longer
+    # averages their low tail): none at the smaller trail error in use either.
     assert document["estimator"]["fusion"]["linearise_lower_bounds"] is True
+    assert TRAIL_ERROR_IN_USE < 0.15
     wrong, valid, _ = wrong_and_valid(TRAIL_ERROR_IN_USE, linearise=True)
-    assert wrong == 0
+    assert wrong == 0 and valid > 100

@@ -481,9 +481,11 @@ def _run(args: argparse.Namespace) -> int:
 
 #: The trail error a calibrated table carries in use: the tyre drifts from its calibration (wear,
 #: inflation pressure) either way, and a trail shorter than the table's reads as a lower mu that no
-#: other check guards. 15 % is the scorecard's worn tyres (trail +15 % and -13 %); with 5 % the
-#: shorter one was confidently wrong on 0.6 % of its valid samples (docs/method.md 6).
-TRAIL_ERROR_IN_USE = 0.15
+#: other check guards but sigma. Measured on the scorecard's worn tyres (trail +15 % and -13 %),
+#: with the samples without a value linearised (linearise_lower_bounds): 10 % keeps them within
+#: 2 sigma on 0.93 of the valid samples and the tyre as calibrated within its p95 of 0.10; 5 % does
+#: not (p95 0.109), 15 % costs a fifth of the coverage (docs/method.md 6, "Model error").
+TRAIL_ERROR_IN_USE = 0.10
 
 
 def register(subparsers) -> None:
