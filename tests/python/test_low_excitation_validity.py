@@ -52,7 +52,8 @@ def test_the_bundled_level_is_read_and_is_the_built_in_default(key):
 @pytest.fixture(scope="module")
 def calibrated(tmp_path_factory):
     # At the trail error the two upper ends were set with (5 %), where each one matters: with
-    # calibrate's default 15 % (docs/method.md 6) this stretch is unknown with either one off.
+    # 15 % (calibrate's default while such samples were dropped, docs/method.md 6) this stretch is
+    # unknown with either one off.
     doc = read_document(accuracy.estimator_configs(TYRE, tmp_path_factory.mktemp("low_excitation"))["calibrated"])
     doc["estimator"]["model_error"]["trail_relative"] = 0.05
     # ... and with the samples without a value dropped, as they were measured: read against the

@@ -287,7 +287,7 @@ CALIBRATED_BOUNDS = {
 # and no reset state, the high-mu outer wheel read 0.34 low on 17 % of the drive once the force
 # curve tightened its sigma: the configuration, not the car, was wrong.)
 # With the table's trail error in use at 15 % instead of 5 % (calibrate characteristic
-# --trail-error, docs/method.md 6): low mu fl 14 %.
+# --trail-error, docs/method.md 6; 10 % now, with its samples without a value linearised): low mu fl 14 %.
 CALIBRATED_COVERAGE = {("steady_high_mu", "fl"): None, ("mu_split", "fl"): None,
                        ("ramp_high_to_low", "fr"): 0.08, ("ramp_high_to_low", "fl"): 0.07,
                        ("steady_high_mu", "fr"): None, ("steady_low_mu", "fl"): 0.1}

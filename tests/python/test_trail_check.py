@@ -77,7 +77,7 @@ def test_a_contradicted_hold_stays_unknown_until_a_sample_sets_a_level(tmp_path)
     # the held 0.34 used to make only themselves unknown, so the held value was valid between
     # them until its sigma had grown (measured: 23 valid samples up to 0.62 off on the outer wheel
     # fr, 0.1-0.3 s after the change). The contradiction now holds until a sample is taken.
-    # At the trail error the rule was set with (5 %): with calibrate's default 15 % (docs/method.md 6)
+    # At the trail error the rule was set with (5 %): with 15 % (calibrate's default then, docs/method.md 6)
     # the mu 0.4 part below is mostly unknown too, and the hold would go untested.
     tyre = TYRES / "pacejka2006_205_60R15_ltr05.tir"
     doc = read_document(accuracy.estimator_configs(tyre, tmp_path)["calibrated"])
