@@ -50,12 +50,11 @@ TrailResidual WheelInversion::trail_residual(double fy, double mz, double fz, do
   const double own = std::pow(d_mz * sample.mz_std, 2) + std::pow(d_f * sample.fy_std, 2) +
                      std::pow(d_fz * sigma_.wheel_load, 2) + std::pow(d_a * sigma_.half_length, 2);
   const double variance = own + std::pow(d_mu * mu_std, 2);
-  const MomentSigmas ms = sigmas(fy, mz);
   out.predicted = p.trail;
   out.residual = t - p.trail;
   out.sensitivity = d_mu;
   out.sample_std = std::sqrt(own);
-  out.model_std = std::hypot(d_mz * ms.model_mz, d_f * ms.model_fy);
+  out.model_std = std::hypot(d_mz * sample.mz_model_std, d_f * sample.fy_model_std);
   out.normalised = variance > 0.0 ? (t - p.trail) / std::sqrt(variance) : 0.0;
   out.valid = variance > 0.0 && std::isfinite(out.normalised);
   return out;
@@ -95,6 +94,8 @@ WheelInversionResult WheelInversion::invert(double fy, double mz, double fz, dou
   WheelInversionResult out;
   out.fy_std = ms.fy;
   out.mz_std = ms.mz;
+  out.fy_model_std = ms.model_fy;
+  out.mz_model_std = ms.model_mz;
   out.adhesion_fraction = b.adhesion_fraction;
   out.trail = b.trail;
   out.transition_point = b.transition_point;

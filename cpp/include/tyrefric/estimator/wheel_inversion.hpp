@@ -27,6 +27,7 @@ struct WheelInversionResult {
   double mu_used = 0.0;            // |Fy|/Fz
   double mu_used_std = 0.0;        // its sigma, with the lateral-force model error [-]
   double fy_std = 0.0, mz_std = 0.0;  // this sample's sigma of Fy [N] and Mz [N m]: noise and model error
+  double fy_model_std = 0.0, mz_model_std = 0.0;  // ... their model-error parts
   std::uint32_t flags = 0;         // Flag bits of this step
   bool observable = false;         // mu_potential carries information
   bool upper_bounded = false;      // ... and a value, not only a lower bound: its upper end is finite
