@@ -190,11 +190,11 @@ def _strain_gauge_car(c):
     return dataclasses.replace(c, sensors=sensors)
 
 
-def _strain_gauge_estimator(document, sim_config, drive) -> None:
+def _strain_gauge_estimator(document, sim_config, drive, calibration_file) -> None:
     document["estimator"]["vertical_load_moment"] = "absolute"  # the chain measures the whole force
 
 
-def _reset_told_estimator(document, sim_config, drive) -> None:
+def _reset_told_estimator(document, sim_config, drive, calibration_file) -> None:
     """The estimator told the drive's true reset state: the truth tyre's straight-ahead forces on
     the surface the simulator zeroes the piezo chain on (its default friction), with no sigma."""
     from tyrefric.sim.run import reset_tyre_forces
@@ -212,12 +212,28 @@ def _reset_told_estimator(document, sim_config, drive) -> None:
     est["vertical_load_reset_moment_std_nm"] = 0.0
 
 
+def _toe_tolerance_estimator(document, sim_config, drive, calibration_file) -> None:
+    """The estimator calibrated for a toe known only to its alignment spec (10' +- 10' total: each
+    wheel between 0 and twice the nominal, the edges `toe_zero` and `toe_double` drive): the reset
+    state over the nominal toe-in +- itself (`calibrate characteristic --toe-tolerance-deg`)."""
+    import tyrefric
+    from tyrefric.calibration.characteristic import piezo_reset_state
+
+    config = tyrefric.config_from_mapping(document.unwrap() if hasattr(document, "unwrap") else document)
+    reset = piezo_reset_state(config, calibration_file, toe_tolerance=config.to_dict()["steering"]["toe_in"])
+    est = document["estimator"]
+    est["vertical_load_reset_lateral_force_n"] = round(reset.lateral_force, 3)
+    est["vertical_load_reset_aligning_moment_nm"] = round(reset.aligning_moment, 4)
+    est["vertical_load_reset_moment_std_nm"] = round(reset.moment_std, 4)
+
+
 @dataclass(frozen=True)
 class ChainVariant:
     name: str
     description: str
     apply: Callable  # SimConfig -> SimConfig: the realistic car changed
-    # (estimator TOML document, SimConfig, drive) -> None: what the estimator is told instead, if anything
+    # (estimator TOML document, SimConfig, drive, the .tir it was calibrated on) -> None: what the
+    # estimator is told instead, if anything
     estimator: Optional[Callable] = None
 
 
@@ -255,6 +271,13 @@ CHAIN_VARIANTS: Tuple[ChainVariant, ...] = (
     ChainVariant("reset_told", "the piezo chain as realistic, the estimator told each drive's true reset state "
                  "(the straight-ahead forces on the surface it was zeroed on) with no sigma: what not knowing "
                  "that surface costs", lambda c: c, _reset_told_estimator),
+    ChainVariant("toe_tolerance", "the car as realistic, the estimator's reset state calibrated for a toe known only "
+                 "to its spec, the nominal +- itself per wheel (`calibrate characteristic --toe-tolerance-deg`): "
+                 "what not knowing the toe costs", lambda c: c, _toe_tolerance_estimator),
+    ChainVariant("toe_zero_tolerance", "toe-in 0 (as `toe_zero`), the estimator calibrated as `toe_tolerance`",
+                 _chassis(toe_in_rad=(0.0, 0.0)), _toe_tolerance_estimator),
+    ChainVariant("toe_double_tolerance", "toe-in doubled (as `toe_double`), the estimator calibrated as "
+                 "`toe_tolerance`", _scaled_chassis("toe_in_rad", 2.0), _toe_tolerance_estimator),
 )
 
 
@@ -420,7 +443,7 @@ def run_job(job: Job) -> Tuple[List[Dict[str, object]], Dict[Tuple[str, int, str
 
         for label, path in paths.items():
             document = tomlkit.parse(path.read_text(encoding="utf-8"))
-            variant.estimator(document, sim_config, job.drive)
+            variant.estimator(document, sim_config, job.drive, job.tyre.calibration_file)
             paths[label] = _write_toml(path.with_name(f"{path.stem}.{variant.name}.{job.drive}.toml"),
                                        f"# sensor-chain variant {variant.name}, drive {job.drive}\n", document)
     estimators = {label: tyrefric.Estimator(tyrefric.load_config(path)) for label, path in paths.items()}

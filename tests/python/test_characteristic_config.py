@@ -52,6 +52,34 @@ def _thesis_split(path):
     return tyrefric.config_from_mapping(doc, str(path))
 
 
+def _straight_ahead(config, toes, scalings=(0.3, 0.6, 1.0)):
+    """The bundled truth tyre's (left) straight-ahead forces at the reset load, per (toe-in,
+    friction scaling), independently of the calibration code: the Magic Formula at the slip angle
+    alpha0 = -toe - c_s Fy(alpha0) its toe-in and compliance steer hold it at (solved by
+    bracketing); and c, the caster moment per newton of Fy at the reset pose, so that the reset
+    moment is M = c Fy0 + Mz0 (docs/method.md 3)."""
+    from scipy.optimize import brentq
+
+    compliance = config.to_dict()["steering"]["compliance_steer"]
+    reset_load = config.to_dict()["estimator"]["vertical_load_reset_load"]
+    tyre = mf.load(mf.DEFAULT_PROPERTY_FILE, TRUTH_SCALING).mounted_on("left")
+    pose = geometry.corner_moments(config, "left", 0.0, 1000.0, reset_load, 0.0,
+                                   vehicle.arm_angle_from_wheel_load(config, reset_load))
+    c = float(pose["mz_caster"]) / (float(pose["mz_pneumatic"]) / float(pose["mz_tyre"])) / 1000.0
+    forces = {}
+    for toe in toes:
+        for scaling in scalings:
+            def steer_residual(a, scaling=scaling, toe=toe):
+                return a + toe + compliance * float(tyre.evaluate(np.array([a]), reset_load, scaling).fy[0])
+
+            alpha0 = brentq(steer_residual, -5.0 * abs(toe) - 0.01, 5.0 * abs(toe) + 0.01, xtol=1e-12)
+            if toe > 0.0:
+                assert -toe < alpha0 < -0.5 * toe  # compliance gives back part of the toe's slip
+            r = tyre.evaluate(np.array([alpha0]), reset_load, scaling)
+            forces[(toe, scaling)] = (float(r.fy[0]), float(r.mz[0]))
+    return c, forces
+
+
 def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys):
     out = tmp_path / "calibrated.toml"
     assert cli_main(REGENERATE + ["-o", str(out)]) == 0
@@ -71,26 +99,11 @@ def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys)
     # (alpha0 = -toe - c_s Fy(alpha0), solved here by bracketing), on a surface of unknown friction
     # (docs/method.md 3): the midpoint of the extreme reset moments M = c Fy0 + Mz0 over the
     # characteristic's friction scalings, sigma = half-range / sqrt(3).
-    from scipy.optimize import brentq
-
     config = tyrefric.load_config(DATA / "golf_mk5_variant.toml")
     steering = config.to_dict()["steering"]
-    toe, compliance = steering["toe_in"], steering["compliance_steer"]
-    assert toe > 0.0 and compliance > 0.0  # the bundled car has both
-    reset_load = config.to_dict()["estimator"]["vertical_load_reset_load"]
-    tyre = mf.load(mf.DEFAULT_PROPERTY_FILE, {"LTR": 0.5, "LRES": 0.5}).mounted_on("left")
-    pose = geometry.corner_moments(config, "left", 0.0, 1000.0, reset_load, 0.0,
-                                   vehicle.arm_angle_from_wheel_load(config, reset_load))
-    c = float(pose["mz_caster"]) / (float(pose["mz_pneumatic"]) / float(pose["mz_tyre"])) / 1000.0
-    forces = {}
-    for scaling in (0.3, 0.6, 1.0):
-        def steer_residual(a, scaling=scaling):
-            return a + toe + compliance * float(tyre.evaluate(np.array([a]), reset_load, scaling).fy[0])
-
-        alpha0 = brentq(steer_residual, -5.0 * toe, 5.0 * toe, xtol=1e-12)
-        assert -toe < alpha0 < -0.5 * toe  # compliance gives back part of the toe's slip
-        r = tyre.evaluate(np.array([alpha0]), reset_load, scaling)
-        forces[scaling] = (float(r.fy[0]), float(r.mz[0]))
+    assert steering["toe_in"] > 0.0 and steering["compliance_steer"] > 0.0  # the bundled car has both
+    c, forces = _straight_ahead(config, (steering["toe_in"],))
+    forces = {scaling: f for (_, scaling), f in forces.items()}
     moment = {k: c * fy0 + mz0 for k, (fy0, mz0) in forces.items()}
     lo, hi = min(moment, key=moment.get), max(moment, key=moment.get)
     est = fresh["estimator"]
@@ -112,6 +125,38 @@ def test_bundled_calibrated_config_equals_a_fresh_regeneration(tmp_path, capsys)
     assert est["fusion"].pop("linearise_lower_bounds") is True
     assert default["estimator"]["fusion"].pop("linearise_lower_bounds") is False
     assert fresh == default
+
+
+def test_a_toe_tolerance_widens_the_reset_state_over_the_alignment_spec(tmp_path, capsys):
+    """calibrate characteristic --toe-tolerance-deg: a car whose toe is known only to its alignment
+    spec (docs/method.md 8) gets the reset state over the nominal toe-in and both ends of the
+    tolerance, each at every friction scaling: the midpoint of the extreme reset moments, sigma =
+    half-range / sqrt(3), against the Magic Formula directly (_straight_ahead)."""
+    config = tyrefric.load_config(DATA / "golf_mk5_variant.toml")
+    toe = config.to_dict()["steering"]["toe_in"]
+    out = tmp_path / "tolerant.toml"
+    assert cli_main(REGENERATE + ["--toe-tolerance-deg", repr(math.degrees(toe)), "-o", str(out)]) == 0
+    assert "toe-in within +-5.0'" in capsys.readouterr().out
+    c, forces = _straight_ahead(config, (0.0, toe, 2.0 * toe))
+    moment = {k: c * fy0 + mz0 for k, (fy0, mz0) in forces.items()}
+    lo, hi = min(moment, key=moment.get), max(moment, key=moment.get)
+    assert {lo[0], hi[0]} == {0.0, 2.0 * toe}  # the extremes are at the tolerance's ends
+    est = _toml(out)["estimator"]
+    assert est["vertical_load_reset_lateral_force_n"] == pytest.approx(0.5 * (forces[lo][0] + forces[hi][0]), abs=2e-3)
+    assert est["vertical_load_reset_aligning_moment_nm"] == pytest.approx(
+        0.5 * (forces[lo][1] + forces[hi][1]), abs=2e-4)
+    assert est["vertical_load_reset_moment_std_nm"] == pytest.approx(
+        (moment[hi] - moment[lo]) / (2.0 * np.sqrt(3.0)), abs=2e-4)
+    # The toe moves the reset moment by about as much as the friction level: the sigma doubles.
+    nominal = _toml(CALIBRATED)["estimator"]["vertical_load_reset_moment_std_nm"]
+    assert est["vertical_load_reset_moment_std_nm"] > 1.8 * nominal
+    # Nothing else of the calibration changes.
+    bundled = _toml(CALIBRATED)
+    tolerant = _toml(out)
+    for key in ("vertical_load_reset_lateral_force_n", "vertical_load_reset_aligning_moment_nm",
+                "vertical_load_reset_moment_std_nm"):
+        del bundled["estimator"][key], tolerant["estimator"][key]
+    assert tolerant == bundled
 
 
 def test_load_config_reads_the_table_and_config_from_mapping_agrees():

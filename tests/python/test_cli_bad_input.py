@@ -165,6 +165,12 @@ def _cases():
             (f"calibrate-{workflow}-data-directory", lambda w, workflow=workflow:
              ["calibrate", workflow, f"{w}/a_dir", "--config", f"{w}/car.toml", "-o", f"{w}/o.toml"], ["a_dir"]),
         ]
+    # --- calibrate characteristic's own options, refused before any work
+    tir = str(BENCH_DIR / CALIBRATE_CASES["characteristic"][0])
+    for value in ("-1", "nan", "inf", "2"):
+        cases.append((f"calibrate-characteristic-toe-tolerance-{value}", lambda w, value=value:
+                      ["calibrate", "characteristic", tir, "--config", f"{w}/car.toml", "-o", f"{w}/o.toml",
+                       "--toe-tolerance-deg", value], ["--toe-tolerance-deg", value, "0.5 deg"]))
     # --- simulate
     S = "simulate"
     cases += [

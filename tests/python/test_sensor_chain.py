@@ -59,6 +59,9 @@ def test_the_chassis_variants_change_one_field_each():
     expected = {
         "toe_zero": {"toe_in_rad": (0.0, 0.0)},
         "toe_double": {"toe_in_rad": tuple(2 * v for v in real.chassis.toe_in_rad)},
+        "toe_tolerance": {},
+        "toe_zero_tolerance": {"toe_in_rad": (0.0, 0.0)},
+        "toe_double_tolerance": {"toe_in_rad": tuple(2 * v for v in real.chassis.toe_in_rad)},
         "no_compliance_steer": {"compliance_steer_rad_per_n": 0.0},
         "no_ratio_error": {"steering_ratio_error_fraction": 0.0},
     }
@@ -153,7 +156,7 @@ def test_reset_told_tells_the_truth_tyres_straight_ahead_forces_on_the_reset_sur
         alpha0 = brentq(steer_residual, -5.0 * toe, 5.0 * toe, xtol=1e-14)
         r = tyre.evaluate(np.array([alpha0]), np.array([load]), scaling)
         document = {"estimator": {}}
-        variant.estimator(document, config, drive)
+        variant.estimator(document, config, drive, SEDAN)
         est = document["estimator"]
         assert est["vertical_load_reset_load_n"] == pytest.approx(load, rel=1e-12)
         assert est["vertical_load_reset_lateral_force_n"] == pytest.approx(float(r.fy[0]), abs=1e-3)
@@ -170,5 +173,37 @@ def test_strain_gauge_changes_the_chain_and_tells_the_estimator():
     assert {k: v for k, v in config.sensors.items() if k != "tie_rod"} == {
         k: v for k, v in real.sensors.items() if k != "tie_rod"}
     document = {"estimator": {"vertical_load_moment": "relative_to_reset"}}
-    accuracy.chain_variant("strain_gauge").estimator(document, config, "steady_low_mu")
+    accuracy.chain_variant("strain_gauge").estimator(document, config, "steady_low_mu", SEDAN)
     assert document["estimator"]["vertical_load_moment"] == "absolute"
+
+
+def test_the_toe_tolerance_variants_tell_the_estimator_what_calibrate_writes_for_the_spec(tmp_path, capsys):
+    """`toe_tolerance` and its two cars: the estimator's reset state is the one `tyrefric calibrate
+    characteristic --toe-tolerance-deg` writes for a toe known to the spec, the nominal +- itself
+    (docs/method.md 8); the cars are `toe_zero`, `toe_double` and the realistic one."""
+    import math
+
+    import tomlkit
+
+    import tyrefric
+    from tyrefric.cli import main as cli_main
+
+    toe = tyrefric.load_config().to_dict()["steering"]["toe_in"]
+    assert _config("realistic").chassis.toe_in_rad == (toe, toe)  # the car is at the spec it is told
+    out = tmp_path / "spec.toml"
+    assert cli_main(["calibrate", "characteristic", str(SEDAN), "--config", str(tyrefric.default_config_path()),
+                     "--toe-tolerance-deg", repr(math.degrees(toe)), "-o", str(out)]) == 0
+    capsys.readouterr()
+    written = tomlkit.parse(out.read_text(encoding="utf-8"))["estimator"]
+    keys = ("vertical_load_reset_lateral_force_n", "vertical_load_reset_aligning_moment_nm",
+            "vertical_load_reset_moment_std_nm")
+    plain = tomlkit.parse(out.read_text(encoding="utf-8"))
+    for k in keys:  # what the variant starts from: the calibration without the tolerance
+        plain["estimator"][k] = 0.0
+    for name in ("toe_tolerance", "toe_zero_tolerance", "toe_double_tolerance"):
+        document = tomlkit.parse(tomlkit.dumps(plain))
+        variant = accuracy.chain_variant(name)
+        variant.estimator(document, _config(name), "steady_low_mu", SEDAN)
+        for k in keys:
+            assert float(document["estimator"][k]) == pytest.approx(float(written[k]), abs=1e-9), (name, k)
+    assert float(written["vertical_load_reset_moment_std_nm"]) > 5.0  # N m: the spec's toe costs that much

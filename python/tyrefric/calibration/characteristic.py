@@ -26,7 +26,8 @@ change with the friction level of the surface the reset happened on, which is no
 are evaluated at each friction scaling, the pair at the midpoint of the extreme reset moments is
 written as ``vertical_load_reset_lateral_force_n`` / ``vertical_load_reset_aligning_moment_nm``
 (so the estimator adds the whole reset force back) and the spread as
-``vertical_load_reset_moment_std_nm`` (docs/method.md 3).
+``vertical_load_reset_moment_std_nm`` (docs/method.md 3). Where the car's toe is known only to
+its alignment spec (``--toe-tolerance-deg``), the spread covers the ends of that tolerance too.
 """
 
 from __future__ import annotations
@@ -274,20 +275,63 @@ class ResetState:
     lateral_force: float      # Fy0 written to the config [N] (left tyre)
     aligning_moment: float    # Mz0 written to the config [N m] (left tyre)
     moment_std: float         # sigma of the moment those leave unexplained [N m]
-    levels: Dict[Optional[float], Tuple[float, float]]
+    levels: Dict[Tuple[float, Optional[float]], Tuple[float, float]]  # (toe-in, friction scaling) -> (Fy0, Mz0)
+    toe_tolerance: float = 0.0  # the alignment tolerance the levels span, +- about the nominal toe [rad]
 
 
-def reset_state(levels: Dict[Optional[float], Tuple[float, float]], caster_moment_per_n: float) -> ResetState:
+def reset_state(levels: Dict[Tuple[float, Optional[float]], Tuple[float, float]], caster_moment_per_n: float,
+                toe_tolerance: float = 0.0) -> ResetState:
     """Where the friction level of the reset is unknown (docs/method.md 3): the Magic Formula's
     straight-ahead forces change with it (its shifts scale with LMUY), so the reset moment
     M = c Fy0 + Mz0 (c: the caster moment per newton of Fy at the reset pose) lies between its
     values at the extreme levels. The midpoint of those two is written; sigma is that of a
-    uniform distribution over the range, half-range / sqrt(3), so 2 sigma covers all of it."""
+    uniform distribution over the range, half-range / sqrt(3), so 2 sigma covers all of it.
+    ``levels`` is keyed by (toe-in, friction scaling): where the toe is known only to a tolerance
+    the range spans it too."""
     moment = {k: caster_moment_per_n * fy0 + mz0 for k, (fy0, mz0) in levels.items()}
     lo, hi = min(moment, key=moment.get), max(moment, key=moment.get)
     fy0 = 0.5 * (levels[lo][0] + levels[hi][0])
     mz0 = 0.5 * (levels[lo][1] + levels[hi][1])
-    return ResetState(fy0, mz0, 0.5 * (moment[hi] - moment[lo]) / np.sqrt(3.0), dict(levels))
+    return ResetState(float(fy0), float(mz0), float(0.5 * (moment[hi] - moment[lo]) / np.sqrt(3.0)), dict(levels),
+                      float(toe_tolerance))
+
+
+#: The largest alignment tolerance `--toe-tolerance-deg` accepts: beyond it a car is out of any
+#: alignment spec, and the straight-ahead fixed point (docs/method.md 2) leaves the range the
+#: reset sweeps cover (max_slip_deg = 1) [deg].
+MAX_TOE_TOLERANCE_DEG = 0.5
+
+
+def toe_tolerance_rad(degrees: float) -> float:
+    """``--toe-tolerance-deg`` checked and in radians; a bad value raises TyreBenchError."""
+    if not (np.isfinite(degrees) and 0.0 <= degrees <= MAX_TOE_TOLERANCE_DEG):
+        raise TyreBenchError(f"--toe-tolerance-deg {degrees:g}: expected 0 to {MAX_TOE_TOLERANCE_DEG:g} deg "
+                             "(the alignment's tolerance per wheel)")
+    return float(np.radians(degrees))
+
+
+def piezo_reset_state(config, data, scalings: Sequence[float] = DEFAULT_SCALINGS,
+                      scaling_coefficients: Optional[Dict[str, float]] = None,
+                      toe_tolerance: float = 0.0) -> ResetState:
+    """The reset state a piezo chain's zero removes (docs/method.md 3), for the car ``config``
+    (what :func:`tyrefric.load_config` returns) on the tyre ``data`` (a .tir, or bench sweeps):
+    its straight-ahead forces at the reset load at each friction scaling and, where the toe is
+    known only to ``toe_tolerance`` [rad] (the alignment spec's +- per wheel), at the nominal
+    toe-in and at both ends of that tolerance. A toe error moves the reset moment by about as
+    much as the friction level does (Sedan PAC2002: 5 N m per 5', against a 3.4 N m sigma), so a
+    car aligned only to its spec needs the wider sigma to stay honest (docs/method.md 8)."""
+    toe_tolerance_rad(np.degrees(toe_tolerance))
+    d = config.to_dict()
+    reset_load = float(d["estimator"]["vertical_load_reset_load"])
+    path = pathlib.Path(data)
+    sweeps = (sweeps_from_tir(path, [0.8 * reset_load, reset_load, 1.2 * reset_load], scalings, max_slip_deg=1.0,
+                              step_deg=0.01, scaling_coefficients=scaling_coefficients)
+              if path.suffix.lower() == ".tir" else read_sweeps(path))
+    toe, compliance = d["steering"]["toe_in"], d["steering"]["compliance_steer"]
+    toes = (toe,) if toe_tolerance == 0.0 else (toe - toe_tolerance, toe, toe + toe_tolerance)
+    levels = {(t, level): forces for t in toes
+              for level, forces in straight_ahead_forces(sweeps, reset_load, t, compliance).items()}
+    return reset_state(levels, _reset_caster_moment_per_n(config, reset_load), toe_tolerance)
 
 
 def cornering_stiffness_table(property_file, loads: Sequence[float],
@@ -416,6 +460,7 @@ def _reset_caster_moment_per_n(config, reset_load: float) -> float:
 
 
 def _run(args: argparse.Namespace) -> int:
+    toe_tolerance = toe_tolerance_rad(args.toe_tolerance_deg)  # refused before any work
     loads = [float(v) for v in args.loads.split(",")] if args.loads else None
     from tyrefric.config import load_config
 
@@ -434,19 +479,14 @@ def _run(args: argparse.Namespace) -> int:
     if estimator["vertical_load_moment"] == "relative_to_reset":
         # What the piezo chain's zero removes includes the tyre's own straight-ahead forces.
         reset_load = float(estimator["vertical_load_reset_load"])
-        path = pathlib.Path(args.data)
-        sweeps = (sweeps_from_tir(path, [0.8 * reset_load, reset_load, 1.2 * reset_load], scalings, max_slip_deg=1.0,
-                                  step_deg=0.01, scaling_coefficients=parse_scaling(args.tir_scaling))
-                  if path.suffix.lower() == ".tir" else read_sweeps(path))
-        steering = config["steering"]
-        reset = reset_state(straight_ahead_forces(sweeps, reset_load, steering["toe_in"], steering["compliance_steer"]),
-                            _reset_caster_moment_per_n(loaded, reset_load))
-        for level, (fy0, mz0) in reset.levels.items():
+        reset = piezo_reset_state(loaded, args.data, scalings, parse_scaling(args.tir_scaling), toe_tolerance)
+        for (toe, level), (fy0, mz0) in reset.levels.items():
             name = "bench" if level is None else f"friction scaling {level:g}"
-            print(f"straight ahead at the piezo reset (Fz = {reset_load:.0f} N, {name}): Fy0 = {fy0:+.1f} N, "
-                  f"Mz0 = {mz0:+.2f} N m (left tyre)")
+            print(f"straight ahead at the piezo reset (Fz = {reset_load:.0f} N, toe-in {60.0 * np.degrees(toe):.1f}', "
+                  f"{name}): Fy0 = {fy0:+.1f} N, Mz0 = {mz0:+.2f} N m (left tyre)")
+        toe_note = (f", toe-in within +-{60.0 * args.toe_tolerance_deg:.1f}'" if args.toe_tolerance_deg > 0.0 else "")
         print(f"reset state written: Fy0 = {reset.lateral_force:+.1f} N, Mz0 = {reset.aligning_moment:+.2f} N m, "
-              f"moment sigma {reset.moment_std:.2f} N m (friction level at the reset unknown)")
+              f"moment sigma {reset.moment_std:.2f} N m (friction level at the reset unknown{toe_note})")
     table = config_tables(result)
     stiffness = None
     if pathlib.Path(args.data).suffix.lower() == ".tir":
@@ -508,6 +548,11 @@ def register(subparsers) -> None:
                         help="the table's trail error in use, of |Mz| (wear and pressure between calibration and "
                              "use, either way), written as [estimator.model_error] trail_relative "
                              f"(default {TRAIL_ERROR_IN_USE:g}: the scorecard's worn tyres, docs/method.md 6)")
+    parser.add_argument("--toe-tolerance-deg", type=float, default=0.0, metavar="DEG",
+                        help="piezo chain: the alignment's toe tolerance per wheel, +- about [steering] toe_in_rad "
+                             "[deg]; the reset state's sigma then spans it as well (default 0: the toe is known, "
+                             "e.g. measured on an alignment rig; the Golf's spec, 10' +- 10' total, is 0.083 per "
+                             "wheel; docs/method.md 8)")
     parser.add_argument("--mu-tolerance", type=float, default=0.005,
                         help="keep the mu axis / sign split when ignoring it errs by more (default 0.005)")
     parser.set_defaults(func=_run)
