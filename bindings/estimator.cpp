@@ -16,11 +16,13 @@
 #include <string>
 #include <vector>
 
+#include "batch.hpp"
 #include "bind.hpp"
 #include "tyrefric/estimator/columns.hpp"
 #include "tyrefric/estimator/config.hpp"
 #include "tyrefric/estimator/flags.hpp"
 #include "tyrefric/estimator/friction_estimator.hpp"
+#include "tyrefric/estimator/wheel_inversion.hpp"
 
 namespace py = pybind11;
 using Eigen::Index;
@@ -566,6 +568,24 @@ void bind_estimator(py::module_& m) {
   for (const auto& c : kOutputColumns) columns.emplace_back(c.name);
   m.attr("OUTPUT_COLUMNS") = columns;
   m.def("flag_names", &flag_names, py::arg("mask"));
+
+  // One wheel's inversion exactly as the estimator's step runs it (docs/method.md 6), over columns,
+  // so that a study reads the per-sample sigmas and value from the one rule instead of writing them
+  // again. The left tyre's convention: for the right wheel the caller mirrors Fy and Mz, as step() does.
+  m.def("wheel_inversion_batch", [](const EstimatorConfig& c, RowsIn fy, RowsIn mz, RowsIn fz, RowsIn half_length) {
+    require_same_length({{"fy", fy.size()}, {"mz", mz.size()}, {"fz", fz.size()}, {"half_length", half_length.size()}});
+    const WheelInversion inversion(c);
+    using R = WheelInversionResult;
+    return batch(
+        fy.size(), [&](Index i) { return inversion.invert(fy[i], mz[i], fz[i], half_length[i]); },
+        field("adhesion_fraction", &R::adhesion_fraction), field("trail", &R::trail),
+        field("mu_potential_mz", &R::mu_potential_mz), field("mu_potential_fy", &R::mu_potential_fy),
+        field("mu_potential", &R::mu_potential), field("mu_potential_std", &R::mu_potential_std),
+        field("mu_potential_model_std", &R::mu_potential_model_std), field("mu_used", &R::mu_used),
+        field("mu_used_std", &R::mu_used_std), field("fy_std", &R::fy_std), field("mz_std", &R::mz_std),
+        field("fy_model_std", &R::fy_model_std), field("mz_model_std", &R::mz_model_std),
+        field("flags", &R::flags), field("observable", &R::observable), field("upper_bounded", &R::upper_bounded));
+  }, py::arg("config"), py::arg("fy"), py::arg("mz"), py::arg("fz"), py::arg("half_length"));
 }
 
 }  // namespace tyrefric::bindings

@@ -26,6 +26,7 @@ import tyrefric
 from tyrefric import accuracy, evaluation
 from tyrefric.brush import Regime
 from tyrefric.calibration.characteristic import from_config
+from tyrefric.estimator import wheel_inversion
 from tyrefric.sim.run import simulate
 
 SPLIT_DRIVES = ("mu_split", "mu_split_low_left", "mu_split_low_right")
@@ -43,24 +44,23 @@ def _runs(drives, wears, seeds):
             for drive in drives:
                 for seed in seeds:
                     sim = simulate(drive, accuracy.sim_config_for(tt.property_file), seed=seed, frames=False)
-                    yield tt, drive, seed, table, cfg.to_dict(), tyrefric.Estimator(cfg).run(sim.sensors), sim.truth
+                    yield tt, drive, seed, table, cfg, tyrefric.Estimator(cfg).run(sim.sensors), sim.truth
 
 
 def lower_bound(args) -> None:
-    for tt, drive, seed, table, d, res, truth in _runs(args.drives, args.wears, args.seeds):
-        inputs, model = d["estimator"]["input_std"], d["estimator"]["model_error"]
+    for tt, drive, seed, table, cfg, res, truth in _runs(args.drives, args.wears, args.seeds):
         t = res["t"].to_numpy()
         settled = t > 2.0
         line = f"{tt.name:40s} {drive:20s} s{seed}"
         for w in ("fl", "fr"):
-            fy, mz, fz = (res[f"{c}_{w}"].to_numpy() for c in ("fy", "mz_tyre", "fz"))
-            # The sample's sigma as the inversion sees it (docs/method.md 6): noise and model error.
-            s_mz = np.sqrt(inputs["aligning_moment"] ** 2 + (model["trail_relative"] * mz) ** 2
-                           + model.get("reset_moment", 0.0) ** 2 + model["aligning_moment"] ** 2)
-            s_fy = np.hypot(inputs["lateral_force"], model["lateral_force_relative"] * fy)
+            fy, mz, fz, a = (res[f"{c}_{w}"].to_numpy() for c in ("fy", "mz_tyre", "fz", "half_contact_length"))
+            # The sample's sigma as the estimator's inversion has it (docs/method.md 6): noise and model error.
+            sigmas = wheel_inversion(cfg, fy, mz, fz, a)
+            s_mz, s_fy = sigmas["mz_std"], sigmas["fy_std"]
             fy_short = np.sign(fy) * np.maximum(np.abs(fy) - args.k * s_fy, 1.0)
             mz_short = np.sign(mz) * np.maximum(np.abs(mz) - args.k * s_mz, 0.0)
-            r = table.invert(fy_short, mz_short, fz)
+            mirror = -1.0 if w == "fr" else 1.0  # the table is the left tyre's; the right reads it mirrored
+            r = table.invert(mirror * fy_short, mirror * mz_short, fz)
             on_branch = (r.regime == int(Regime.partial_sliding)) & np.isfinite(r.mu_potential_mz)
             published = res[f"mu_potential_lower_{w}"].to_numpy()
             prototype = np.where(on_branch, np.maximum(published, r.mu_potential_mz), published)
@@ -102,8 +102,8 @@ def _homogeneous_chi2(table, fy_axle, slip, fz, mz, reset, scale_error, relative
 
 def joint_split(args) -> None:
     window = 100  # 0.5 s at 200 Hz
-    for tt, drive, seed, table, d, res, truth in _runs(args.drives, args.wears, args.seeds):
-        reset = d["estimator"]["model_error"].get("reset_moment", 0.0)
+    for tt, drive, seed, table, cfg, res, truth in _runs(args.drives, args.wears, args.seeds):
+        reset = cfg.to_dict()["estimator"]["model_error"].get("reset_moment", 0.0)
         t = res["t"].to_numpy()
         mean = {c: res[c].rolling(window, min_periods=window).mean().to_numpy()
                 for c in ("fy_front", "slip_angle_fl", "slip_angle_fr", "fz_fl", "fz_fr", "mz_tyre_fl", "mz_tyre_fr")}

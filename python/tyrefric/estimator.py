@@ -15,6 +15,7 @@ from typing import Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from tyrefric import _core
+from tyrefric._arrays import broadcast_named, reshape_all
 from tyrefric.config import EstimatorConfig, load_config
 
 _est = _core.estimator
@@ -57,6 +58,19 @@ def stale_mask(*signals: str) -> int:
             raise ValueError(f"unknown signal {s!r}; expected one of {', '.join(SIGNALS)}")
         mask |= 1 << SIGNALS.index(s)
     return mask
+
+
+def wheel_inversion(config, fy, mz, fz, half_length) -> Dict[str, np.ndarray]:
+    """One wheel's inversion exactly as the estimator's step runs it (docs/method.md 6): for Fy [N],
+    the tyre's Mz [N m], Fz [N] and the half contact length a [m] (broadcast), the arrays
+    ``adhesion_fraction``, ``trail``, ``mu_potential_mz``/``_fy``, ``mu_potential`` with its
+    ``_std`` and ``_model_std``, ``mu_used`` with its ``_std``, the sample's ``fy_std``/``mz_std``
+    (sensor noise and model error) and their ``_model_std`` parts, ``flags``, ``observable`` and
+    ``upper_bounded``. In the left tyre's convention: for the right wheel pass -Fy and -Mz, as the
+    estimator does (a calibrated table describes the left tyre). ``config``: as for Estimator."""
+    cfg = config if isinstance(config, EstimatorConfig) else load_config(config)
+    shape, x = broadcast_named(fy=fy, mz=mz, fz=fz, half_length=half_length)
+    return reshape_all(_est.wheel_inversion_batch(cfg, x["fy"], x["mz"], x["fz"], x["half_length"]), shape)
 
 
 class Estimator:

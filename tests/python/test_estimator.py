@@ -258,3 +258,37 @@ def test_run_names_an_unknown_or_repeated_output_column(config):
         est.run(frame, columns=["t", "fy_fl", "t"])
     with pytest.raises(TypeError, match=r"^columns: expected a sequence of output column names, got the string 't'$"):
         est.run(frame, columns="t")
+
+
+@pytest.mark.parametrize("config_path", ["golf_mk5_variant.toml", "golf_mk5_variant_calibrated.toml"])
+def test_wheel_inversion_is_the_estimators_own_per_sample_step(config_path):
+    """tyrefric.estimator.wheel_inversion gives what Estimator.run reports per sample (mu_used,
+    lambda, the Mz route, the sample's sigma), for both wheels (the right one mirrored), with the
+    brush and with a calibrated table; and its sigma of Mz is docs/method.md 6's quadrature sum
+    of the sensor noise and the model errors (trail, unmodelled moments, the piezo reset state)."""
+    from tyrefric.estimator import wheel_inversion
+    from tyrefric.sim.run import simulate
+
+    path = tyrefric.config.default_config_path().with_name(config_path)
+    cfg = tyrefric.load_config(path)
+    results = tyrefric.Estimator(cfg).run(simulate("steady_low_mu", seed=3, frames=False).sensors)
+    checked = 0
+    for wheel, mirror in (("fl", 1.0), ("fr", -1.0)):
+        fy, mz, fz, a = (results[f"{c}_{wheel}"].to_numpy() for c in ("fy", "mz_tyre", "fz", "half_contact_length"))
+        inv = wheel_inversion(cfg, mirror * fy, mirror * mz, fz, a)
+        np.testing.assert_allclose(inv["mu_used"], results[f"mu_used_{wheel}"], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(inv["adhesion_fraction"], results[f"adhesion_fraction_{wheel}"], rtol=1e-9,
+                                   atol=1e-12)
+        np.testing.assert_allclose(inv["mu_potential_mz"], results[f"mu_potential_mz_{wheel}"], rtol=1e-9,
+                                   atol=1e-12)
+        np.testing.assert_allclose(inv["mu_potential_std"], results[f"mu_potential_sample_std_{wheel}"], rtol=1e-9,
+                                   atol=1e-12)
+        checked += int(inv["observable"].sum())
+        d = cfg.to_dict()["estimator"]
+        model, noise = d["model_error"], d["input_std"]
+        expected_mz_std = np.sqrt(noise["aligning_moment"] ** 2 + (model["trail_relative"] * mz) ** 2 +
+                                  model["aligning_moment"] ** 2 + model.get("reset_moment", 0.0) ** 2)
+        np.testing.assert_allclose(inv["mz_std"], expected_mz_std, rtol=1e-12)
+        np.testing.assert_allclose(inv["fy_std"], np.hypot(noise["lateral_force"], model["lateral_force_relative"] * fy),
+                                   rtol=1e-12)
+    assert checked > 500  # the comparison covers samples that carry a value, not only rejected ones

@@ -2,6 +2,8 @@
 Configuration and the friction estimator (docs/method.md 2-6)
 """
 from __future__ import annotations
+import numpy
+import numpy.typing
 import typing
 __all__: list[str]
 class ConfigError(ValueError):
@@ -67,6 +69,8 @@ def load_config_string(text: str, source_name: str = '<string>') -> EstimatorCon
     """
     Validate a configuration given as TOML text (the estimator's sections).
     """
+def wheel_inversion_batch(config: EstimatorConfig, fy: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], mz: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], fz: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], half_length: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> dict:
+    ...
 BLOCKING_FLAGS: int
 FAULT_FLAGS: int
 FLAGS: dict
