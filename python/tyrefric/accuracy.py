@@ -793,6 +793,7 @@ def chain_report(card: Scorecard, command: str) -> str:
     variants = [v for v in CHAIN_VARIANTS if v.name in set(card.rows["chain"])]
     described = "\n".join(f"- `{v.name}`: {v.description}" for v in variants)
     names = [v.name for v in variants]
+    told = ", ".join(f"`{v.name}`" for v in variants if v.estimator is not None) or "none"
     per_tyre = card.rows[card.rows["samples"] > 0].pivot_table(index="chain", columns="tyre", values="coverage",
                                                                 aggfunc="mean")
     per_tyre = per_tyre.reindex(names).reset_index()
@@ -808,7 +809,7 @@ The scorecard's matrix (docs/accuracy.md: the same drives, metrics and validity,
 {SKIP_S:g} s with true u >= {MIN_UTILISATION:g}) on the unworn truth tyres, with the `{CHAIN_CONFIG}`
 configuration (a table from the tyre's own `.tir`), seeds {", ".join(map(str, card.seeds))}, and the
 simulated car changed one deviation at a time. The estimator's configuration is the same in every
-line but the last two: it is told the nominal car (the bundled config's toe-in and compliance steer,
+line but those told something else ({told}): it is told the nominal car (the bundled config's toe-in and compliance steer,
 the steering ratio and the sensors without bias), so `toe_zero` is a car off its spec, not a
 better-known one; the jacking torque (the wheel load's moment about the steering axis) is physics and
 stays in every line. The deviations' sizes are the simulation config's (docs/simulation.md).
