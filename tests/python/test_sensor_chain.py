@@ -101,9 +101,9 @@ def test_an_unknown_variant_is_refused_by_name():
 
 
 def test_the_checked_in_study_is_what_a_rerun_gives(tmp_path):
-    """A reduced run (the Sedan PAC2002, two drives, two variants, seed 1) must give exactly the rows
+    """A reduced run (the Sedan PAC2002, two drives, three variants, seed 1) must give exactly the rows
     of docs/sensor_chain.csv: the report is regenerated whenever the estimator or the simulator changes."""
-    drives, variants = ("circle_mu06_cw", "change_high_to_low"), ("realistic", "no_ratio_error")
+    drives, variants = ("circle_mu06_cw", "change_high_to_low"), ("realistic", "no_ratio_error", "toe_zero_tolerance")
     card = accuracy.run([SEDAN], tmp_path, drives=drives, seeds=accuracy.CHAIN_SEEDS,
                         configs=(accuracy.CHAIN_CONFIG,), chains=variants, worn=False, workers=2)
     assert set(card.rows["tyre"]) == {"Sedan_Pac02Tire"}  # the worn tyre is left out
@@ -207,3 +207,17 @@ def test_the_toe_tolerance_variants_tell_the_estimator_what_calibrate_writes_for
         for k in keys:
             assert float(document["estimator"][k]) == pytest.approx(float(written[k]), abs=1e-9), (name, k)
     assert float(written["vertical_load_reset_moment_std_nm"]) > 5.0  # N m: the spec's toe costs that much
+
+
+def test_a_reset_state_over_the_toe_tolerance_keeps_the_cars_at_its_edges_within_0_15():
+    """docs/method.md 8 / docs/simulation.md: with the reset state calibrated over the spec's toe
+    tolerance no valid sample of the car at the spec or at either edge is more than 0.15 off (at
+    u >= 0.3, off the steps or not), where the car at the lower edge with the nominal reset state has
+    some; and the tolerance costs the car at its spec coverage. From the checked-in study, whose
+    rows a rerun reproduces (above)."""
+    summary = accuracy.chain_summary(pd.read_csv(CHECKED_IN)).set_index("chain")
+    for name in ("toe_tolerance", "toe_zero_tolerance", "toe_double_tolerance"):
+        assert summary.loc[name, "worst_valid_error"] <= accuracy.WRONG_THRESHOLD, name
+        assert summary.loc[name, "within_2sigma"] >= 0.99, name
+    assert summary.loc["toe_zero", "worst_valid_error"] > accuracy.WRONG_THRESHOLD  # what the tolerance mends
+    assert summary.loc["toe_tolerance", "coverage"] < summary.loc["realistic", "coverage"]  # ... and its price
