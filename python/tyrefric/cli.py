@@ -214,12 +214,19 @@ def _cmd_figures(args: argparse.Namespace) -> int:
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from tyrefric import robustness
 
+    # The configuration and the output are checked before the (long) run, not after it.
+    config = _load_config_arg(args.config) if args.config else None
     if args.output != "-":
-        _files.output_file(args.output, "-o")  # before the run, not after it
+        _files.output_file(args.output, "-o", [("--config", args.config)] if args.config else [])
     drives = args.drives or list(robustness.DRIVES)
-    results = robustness.run_all(drives=drives, faults=args.faults or list(robustness.FAULTS),
+    results = robustness.run_all(drives=drives, faults=args.faults or list(robustness.FAULTS), estimator_config=config,
                                  progress=lambda s: print(s, file=sys.stderr))
-    text = robustness.report(results)
+    command = " ".join(["tyrefric robustness"] + (["--config", args.config] if args.config else []) +
+                       (["--drives", *args.drives] if args.drives else []) +
+                       (["--faults", *args.faults] if args.faults else []) +
+                       (["-o", args.output] if args.output != "-" else []))
+    text = robustness.report(results, command=command,
+                             configuration=f"the configuration `{args.config}`" if args.config else None)
     if args.output == "-":
         sys.stdout.write(text)
     else:
@@ -460,6 +467,8 @@ def build_parser() -> argparse.ArgumentParser:
     rob.add_argument("-o", "--output", default="-", help="Markdown file (default: stdout), e.g. docs/robustness.md")
     rob.add_argument("--drives", nargs="+", choices=list(_rb.DRIVES), help="subset of the drives")
     rob.add_argument("--faults", nargs="+", choices=list(_rb.FAULTS), help="subset of the faults")
+    rob.add_argument("--config", help="estimator configuration for the drives (default: the bundled car's), e.g. "
+                                      "python/tyrefric/data/golf_mk5_variant_calibrated.toml")
     rob.set_defaults(func=_cmd_robustness)
     _register_fleet(sub)
     return parser

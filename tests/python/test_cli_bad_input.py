@@ -213,7 +213,12 @@ def _cases():
         ("robustness-o-directory", lambda w: ["robustness", "-o", f"{w}/a_dir"], ["-o", "a_dir"]),
         ("robustness-o-missing-dir", lambda w: ["robustness", "-o", f"{w}/nowhere/r.md"], ["nowhere"]),
         ("robustness-unknown-fault", lambda w: ["robustness", "--faults", "gremlins"], ["gremlins"]),
+        ("robustness-o-onto-config", lambda w: ["robustness", "--config", f"{w}/car.toml", "-o", f"{w}/car.toml"],
+         ["-o", "car.toml", "input"]),
     ]
+    for kind, name, words in _bad_config_cases():
+        cases.append((f"robustness-config-{kind}",
+                      lambda w, name=name: ["robustness", "--config", f"{w}/{name}", "-o", f"{w}/r.md"], words))
     # --- evaluate
     E = "evaluate"
     cases += [

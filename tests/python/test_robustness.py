@@ -31,6 +31,11 @@ FLAG_WITHIN_S = {"tie_rod_frozen": 0.6, "tie_rod_drift": 0.5}  # others: 0.3
 # On steady_high_mu the frozen/drifting left channel added up to 0.35; on steady_low_mu (where
 # they now run) the measured excess is 0.00-0.03, so they take the common 0.1 bound.
 MAX_EXCESS_ERROR: dict = {}  # all: 0.1
+# With the calibrated table a yaw-rate bias leaves the outer wheel's estimate valid and right (its
+# error stays that of the fault-free run, 0.04-0.06: the bias moves the split's slip angles of both
+# wheels alike), so what flags it is the kinematics monitor alone, in the 0.45-0.8 s it takes on
+# every drive of docs/robustness.md and 0.86 s here; the brush's estimate turned "unknown" at once.
+CALIBRATED_FLAG_WITHIN_S = {**FLAG_WITHIN_S, "yaw_rate_bias": 1.0}
 
 
 @pytest.fixture(scope="module")
@@ -54,17 +59,78 @@ def fault_free_runs(setup):
     return get
 
 
+def _flagged_bounded_and_recovered(config, est, base, drive, fault, was_valid=True, flag_within=FLAG_WITHIN_S):
+    """The bounds; ``was_valid``: the fault-free run has a valid estimate to lose on the fault's
+    wheels during the fault, so the fault must make it "unknown"."""
+    result = rb.compare(drive, rb.FAULTS[fault], base, rb.run_drive(drive, config, est, rb.FAULTS[fault]))
+    within = flag_within.get(fault, 0.3)
+    assert math.isfinite(result.time_to_flag_s) and result.time_to_flag_s <= within, result
+    assert result.excess_error <= MAX_EXCESS_ERROR.get(fault, 0.1), result
+    assert math.isfinite(result.recovery_s), result
+    if was_valid:
+        assert "estimate_invalid" in result.flags
+    return result
+
+
 @pytest.mark.parametrize("fault", sorted(rb.FAULTS))
 def test_fault_is_flagged_bounded_and_recovers(setup, fault_free_runs, fault):
     config, est, _ = setup
     drive = DRIVE_FOR.get(fault, DRIVE)
-    base = fault_free_runs(drive)
-    result = rb.compare(drive, rb.FAULTS[fault], base, rb.run_drive(drive, config, est, rb.FAULTS[fault]))
-    within = FLAG_WITHIN_S.get(fault, 0.3)
-    assert math.isfinite(result.time_to_flag_s) and result.time_to_flag_s <= within, result
-    assert result.excess_error <= MAX_EXCESS_ERROR.get(fault, 0.1), result
-    assert math.isfinite(result.recovery_s), result
-    assert "estimate_invalid" in result.flags
+    _flagged_bounded_and_recovered(config, est, fault_free_runs(drive), drive, fault)
+
+
+@pytest.fixture(scope="module")
+def calibrated_setup(setup):
+    """The same car through the bundled calibrated table (the simulator's own truth tyre,
+    docs/characteristic.md): the configuration a user tunes for accuracy must meet the same
+    bounds, since its monitors and fusion are the same but its inversion is not."""
+    config = setup[0]
+    est = tyrefric.load_config(tyrefric.config.default_config_path().with_name("golf_mk5_variant_calibrated.toml"))
+    return config, est, rb.run_drive(DRIVE, config, est)
+
+
+def _valid_during_fault(base, drive, fault) -> int:
+    """Samples of the fault-free run valid on the fault's wheels between its start and end."""
+    _, results = base
+    _, start, end = rb.DRIVES[drive]
+    t = results["t"].to_numpy()
+    during = (t >= start) & (t <= end)
+    return sum(int((tyrefric.estimator.is_valid(results[f"flags_{w}"].to_numpy()) & during).sum())
+               for w in rb.FAULTS[fault].wheels)
+
+
+@pytest.mark.parametrize("fault", sorted(rb.FAULTS))
+def test_the_calibrated_table_is_flagged_bounded_and_recovers_too(calibrated_setup, fault):
+    """With the table the inner (left) wheel is "unknown" on this drive with or without a fault
+    (docs/method.md 8), so the left tie-rod faults have nothing to make unknown there; they must
+    still be flagged in time, add no valid error and recover."""
+    config, est, base = calibrated_setup
+    valid = _valid_during_fault(base, DRIVE, fault)
+    _flagged_bounded_and_recovered(config, est, base, DRIVE, fault, was_valid=valid > 0,
+                                   flag_within=CALIBRATED_FLAG_WITHIN_S)
+
+
+def test_the_calibrated_baseline_has_estimates_for_the_faults_to_lose(calibrated_setup):
+    """Not vacuous: most faults (those on both wheels, or the right) hit a valid estimate."""
+    _, _, base = calibrated_setup
+    hit = [f for f in rb.FAULTS if _valid_during_fault(base, DRIVE, f) > 50]
+    assert len(hit) >= 6, hit
+
+
+def test_the_robustness_command_runs_a_given_configuration(tmp_path, capsys):
+    """tyrefric robustness --config: the table of that configuration, its command and name in the
+    report (docs/robustness_calibrated.md is made so)."""
+    from tyrefric.cli import main
+
+    calibrated = tyrefric.config.default_config_path().with_name("golf_mk5_variant_calibrated.toml")
+    out = tmp_path / "r.md"
+    assert main(["robustness", "--config", str(calibrated), "--drives", DRIVE, "--faults", "nan_burst",
+                 "-o", str(out)]) == 0
+    capsys.readouterr()
+    text = out.read_text(encoding="utf-8")
+    assert f"`tyrefric robustness --config {calibrated} --drives {DRIVE} --faults nan_burst -o {out}`" in text
+    assert f"with the configuration `{calibrated}`" in text
+    assert "| steady_low_mu | NaN on the right tie-rod force and ay after decoding |" in text
 
 
 def test_fault_free_run_has_no_fault_flags(setup):
