@@ -417,6 +417,7 @@ py::dict config_dict(const EstimatorConfig& c) {
   f["trail_contradiction_sigma"] = e.fusion.trail_contradiction_sigma;
   f["min_updates"] = e.fusion.min_updates;
   f["linearise_lower_bounds"] = e.fusion.linearise_lower_bounds;
+  f["moment_jump_sigmas"] = e.fusion.moment_jump_sigmas;
   est["fusion"] = f;
   py::dict tl;
   tl["enabled"] = e.trail_learner.enabled, tl["fz_bin_edges"] = e.trail_learner.fz_bin_edges;

@@ -20,7 +20,7 @@ OPTIONAL_KEYS = {"tyre.name", "estimator.vertical_load_moment", "estimator.later
                  "estimator.model_error.trail_relative", "estimator.model_error.aligning_moment_nm",
                  "estimator.fusion.change_drift_sigma", "estimator.fusion.change_threshold_sigma",
                  "estimator.fusion.min_updates", "estimator.fusion.trail_contradiction_sigma",
-                 "estimator.fusion.linearise_lower_bounds",
+                 "estimator.fusion.linearise_lower_bounds", "estimator.fusion.moment_jump_sigmas",
                  "steering.toe_in_rad", "steering.compliance_steer_rad_per_n"}
 
 

@@ -31,11 +31,6 @@ FLAG_WITHIN_S = {"tie_rod_frozen": 0.6, "tie_rod_drift": 0.5}  # others: 0.3
 # On steady_high_mu the frozen/drifting left channel added up to 0.35; on steady_low_mu (where
 # they now run) the measured excess is 0.00-0.03, so they take the common 0.1 bound.
 MAX_EXCESS_ERROR: dict = {}  # all: 0.1
-# With the calibrated table a yaw-rate bias leaves the outer wheel's estimate valid and right (its
-# error stays that of the fault-free run, 0.04-0.06: the bias moves the split's slip angles of both
-# wheels alike), so what flags it is the kinematics monitor alone, in the 0.45-0.8 s it takes on
-# every drive of docs/robustness.md and 0.86 s here; the brush's estimate turned "unknown" at once.
-CALIBRATED_FLAG_WITHIN_S = {**FLAG_WITHIN_S, "yaw_rate_bias": 1.0}
 
 
 @pytest.fixture(scope="module")
@@ -59,11 +54,11 @@ def fault_free_runs(setup):
     return get
 
 
-def _flagged_bounded_and_recovered(config, est, base, drive, fault, was_valid=True, flag_within=FLAG_WITHIN_S):
+def _flagged_bounded_and_recovered(config, est, base, drive, fault, was_valid=True):
     """The bounds; ``was_valid``: the fault-free run has a valid estimate to lose on the fault's
     wheels during the fault, so the fault must make it "unknown"."""
     result = rb.compare(drive, rb.FAULTS[fault], base, rb.run_drive(drive, config, est, rb.FAULTS[fault]))
-    within = flag_within.get(fault, 0.3)
+    within = FLAG_WITHIN_S.get(fault, 0.3)
     assert math.isfinite(result.time_to_flag_s) and result.time_to_flag_s <= within, result
     assert result.excess_error <= MAX_EXCESS_ERROR.get(fault, 0.1), result
     assert math.isfinite(result.recovery_s), result
@@ -106,8 +101,7 @@ def test_the_calibrated_table_is_flagged_bounded_and_recovers_too(calibrated_set
     still be flagged in time, add no valid error and recover."""
     config, est, base = calibrated_setup
     valid = _valid_during_fault(base, DRIVE, fault)
-    _flagged_bounded_and_recovered(config, est, base, DRIVE, fault, was_valid=valid > 0,
-                                   flag_within=CALIBRATED_FLAG_WITHIN_S)
+    _flagged_bounded_and_recovered(config, est, base, DRIVE, fault, was_valid=valid > 0)
 
 
 def test_the_calibrated_baseline_has_estimates_for_the_faults_to_lose(calibrated_setup):

@@ -304,6 +304,7 @@ TuningConfig read_tuning(TableReader r) {
     t.fusion.trail_contradiction_sigma = f.number_in_or("trail_contradiction_sigma", 0.0, 100.0, 0.0);
     t.fusion.min_updates = static_cast<int>(f.integer_in_or("min_updates", 0, 1000000, 0));
     t.fusion.linearise_lower_bounds = f.boolean_or("linearise_lower_bounds", false);
+    t.fusion.moment_jump_sigmas = f.number_in_or("moment_jump_sigmas", 0.0, 100.0, 0.0);
     f.finish();
   }
   if (auto l = r.table_if("trail_learner")) {

@@ -1,6 +1,7 @@
 #include "tyrefric/estimator/friction_estimator.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "tyrefric/estimator/flags.hpp"
 #include "tyrefric/detail/interpolation.hpp"
@@ -97,10 +98,14 @@ FrictionEstimator::FrictionEstimator(const EstimatorConfig& config)
       yaw_filter_(config.estimator.yaw_acceleration_cutoff_hz, config.estimator.signal_timeout_s),
       wheels_{{Wheel{geometry::CornerKinematics(config.suspension_left, geometry::Side::left, config.lever_arm,
                                                 config.estimator.vertical_load_moment),
-                     FrictionFusion(config.estimator.fusion), ZeroSlipTrailLearner(config.estimator.trail_learner)},
+                     FrictionFusion(config.estimator.fusion), ZeroSlipTrailLearner(config.estimator.trail_learner),
+                     MomentJumpDetector(config.estimator.fusion.moment_jump_sigmas,
+                                        config.estimator.input_std.aligning_moment)},
                Wheel{geometry::CornerKinematics(config.suspension_right, geometry::Side::right, config.lever_arm,
                                                 config.estimator.vertical_load_moment),
-                     FrictionFusion(config.estimator.fusion), ZeroSlipTrailLearner(config.estimator.trail_learner)}}},
+                     FrictionFusion(config.estimator.fusion), ZeroSlipTrailLearner(config.estimator.trail_learner),
+                     MomentJumpDetector(config.estimator.fusion.moment_jump_sigmas,
+                                        config.estimator.input_std.aligning_moment)}}},
       monitors_(config.estimator.monitors, monitor_parameters(config)),
       blocking_flags_(kBlockingFlags | (config.estimator.monitors.left_right.mu_split_blocks ? bit(Flag::mu_split) : 0u) |
                       (config.estimator.monitors.left_right.inconsistent_blocks ? bit(Flag::left_right_inconsistent) : 0u)),
@@ -118,6 +123,7 @@ void FrictionEstimator::reset() noexcept {
   for (Wheel& w : wheels_) {
     w.fusion.reset();
     w.learner.reset();
+    w.moment_jump.reset();
   }
   t_last_ = 0.0;
   started_ = false;
@@ -473,6 +479,12 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   out.mu_potential_lower = lower;
   const std::size_t index = &w == &wheels_[0] ? 0 : 1;
   trusted_[index] = (flags & bit(Flag::estimate_invalid)) == 0;
+  // A moment jump (docs/method.md 6, "A surface step"): the held estimate is the surface's behind
+  // the wheel, so it is not printed as valid on this sample. Only the published validity: the split
+  // keeps reading the estimate it trusted (trusted_ above), so a jump changes no force or estimate.
+  if (w.moment_jump.update(m.valid ? m.tyre : std::numeric_limits<double>::quiet_NaN())) {
+    flags |= bit(Flag::estimate_invalid);
+  }
   out.slip_angle = slip_wheel_[index];
   out.lateral_force_share = share_[index];
   out.flags = flags;

@@ -30,7 +30,7 @@ const std::set<std::string> kOptionalKeys = {
     "estimator.model_error.lateral_force_relative",
     "estimator.model_error.trail_relative", "estimator.model_error.aligning_moment_nm",
     "estimator.fusion.change_drift_sigma", "estimator.fusion.change_threshold_sigma", "estimator.fusion.min_updates",
-    "estimator.fusion.trail_contradiction_sigma", "estimator.fusion.linearise_lower_bounds", "steering.toe_in_rad", "steering.compliance_steer_rad_per_n"};
+    "estimator.fusion.trail_contradiction_sigma", "estimator.fusion.linearise_lower_bounds", "estimator.fusion.moment_jump_sigmas", "steering.toe_in_rad", "steering.compliance_steer_rad_per_n"};
 
 void collect_leaves(const toml::table& t, const std::string& prefix, std::vector<std::string>& out) {
   for (const auto& [key, node] : t) {

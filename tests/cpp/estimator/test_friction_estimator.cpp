@@ -581,6 +581,7 @@ TEST(ClosedLoop, AChangeToATyreThatNoLongerSlidesMakesTheHeldEstimateUnknownAtOn
     EstimatorConfig c = default_config();
     c.estimator.fusion.trail_contradiction_sigma = contradiction;
     c.estimator.fusion.change_threshold_sigma = threshold;
+    c.estimator.fusion.moment_jump_sigmas = 0.0;  // the trail check alone (the moment's jump would also catch it)
     const double vx = 12.0, radius = 40.0, t_step = 3.0;
     const auto before = tyrefric::testing::mu_for_adhesion(c, vx, radius, 0.5, 0.5);
     const auto after = tyrefric::testing::mu_for_adhesion(c, vx, radius, 0.98, 0.5);
@@ -654,4 +655,52 @@ TEST(ClosedLoop, LinearisedLowerBoundsRemoveTheCensoredSamplesBias) {
   EXPECT_LT(dropped, -0.05);        // ... and without them the estimate sits in the low tail
   EXPECT_GT(taken_linearised, 0.99);
   EXPECT_LT(std::fabs(linearised), 0.2 * std::fabs(dropped));  // reading them against the estimate removes it
+}
+
+// docs/method.md 6, "A surface step": a tyre moment that leaves its last samples' mean at once is
+// a surface changing under the wheel, so the held estimate is not printed as valid on that sample.
+// Only the published validity changes: the forces, the estimate and its sigma are those of the
+// same drive without the check, and a step below the threshold changes nothing.
+TEST(ClosedLoop, AMomentJumpMakesThatSampleUnknownAndChangesNothingElse) {
+  const double vx = 12.0, radius = 40.0, lambda = 0.5;
+  const auto [mu_fl, mu_fr] = tyrefric::testing::mu_for_adhesion(default_config(), vx, radius, lambda, lambda);
+  tyrefric::testing::CorneringTruth truth;
+  const SensorSample clean = tyrefric::testing::steady_cornering(default_config(), 0.0, vx, radius, mu_fl, mu_fr, &truth);
+  ASSERT_TRUE(truth.feasible);
+  constexpr int kStep = 1500;
+  // A step of the left tie-rod force at kStep (a moment step through the lever arm of about
+  // 0.14 m), from then on; the run stops before the offset monitors would take it for a drift.
+  const auto run = [&](double sigmas, double step_n) {
+    EstimatorConfig c = default_config();
+    c.estimator.fusion.moment_jump_sigmas = sigmas;
+    c.estimator.fusion.trail_contradiction_sigma = 0.0;  // the jump check alone (the trail check also sees a step)
+    FrictionEstimator est(c);
+    std::vector<FrictionState> out;
+    for (int k = 0; k <= kStep + 2; ++k) {
+      SensorSample s = clean;
+      s.t = k * kDt;
+      if (k >= kStep) s.tie_rod_force_fl += step_n;
+      out.push_back(est.step(s));
+    }
+    return out;
+  };
+  // input_std.aligning_moment is 0.5 N m here: the threshold is 3 * 0.5 * sqrt(1.2) = 1.64 N m.
+  const std::vector<FrictionState> on = run(3.0, 20.0), off = run(0.0, 20.0), small = run(3.0, 5.0);
+  const double jump = std::fabs(on[kStep].fl.mz_tyre - on[kStep - 1].fl.mz_tyre);
+  ASSERT_GT(jump, 3.0 * 0.5 * std::sqrt(1.2));  // the step is a jump ...
+  ASSERT_LT(std::fabs(small[kStep].fl.mz_tyre - small[kStep - 1].fl.mz_tyre), 1.0);  // ... and the small one is not
+  ASSERT_FALSE(has(off[kStep - 1].fl.flags, Flag::estimate_invalid));  // valid before the step
+  EXPECT_FALSE(has(on[kStep - 1].fl.flags, Flag::estimate_invalid));
+  EXPECT_TRUE(has(on[kStep].fl.flags, Flag::estimate_invalid));    // unknown on the step's sample
+  EXPECT_FALSE(has(off[kStep].fl.flags, Flag::estimate_invalid));  // which without the check was valid
+  EXPECT_FALSE(has(small[kStep].fl.flags, Flag::estimate_invalid));
+  EXPECT_FALSE(has(on[kStep].fr.flags, Flag::estimate_invalid));   // the other wheel's moment did not move
+  for (std::size_t k = 0; k < on.size(); ++k) {
+    for (const auto& [a, b] : {std::pair{on[k].fl, off[k].fl}, std::pair{on[k].fr, off[k].fr}}) {
+      ASSERT_EQ(a.fy, b.fy) << k;
+      ASSERT_EQ(a.mu_potential, b.mu_potential) << k;
+      ASSERT_EQ(a.mu_potential_std, b.mu_potential_std) << k;
+      ASSERT_EQ(a.flags & ~bit(Flag::estimate_invalid), b.flags & ~bit(Flag::estimate_invalid)) << k;
+    }
+  }
 }

@@ -106,6 +106,10 @@ struct FusionConfig {
   // as its trail residual linearised at the estimate, instead of being dropped: dropping them leaves
   // the fusion the low tail of the samples (docs/method.md 6, "Lower bounds as measurements").
   bool linearise_lower_bounds = false;
+  // A tyre moment this many sigma of its noise from the mean of the wheel's last few samples: the
+  // surface is changing under the wheel, and the held estimate is not valid on that sample
+  // (docs/method.md 6, "A surface step"; estimator/moment_jump.hpp). 0: off.
+  double moment_jump_sigmas = 0.0;  // [sigma]
 };
 
 struct TrailLearnerConfig {

@@ -10,6 +10,7 @@
 
 #include "tyrefric/estimator/config.hpp"
 #include "tyrefric/estimator/fusion.hpp"
+#include "tyrefric/estimator/moment_jump.hpp"
 #include "tyrefric/estimator/monitors/monitor_suite.hpp"
 #include "tyrefric/estimator/schema.hpp"
 #include "tyrefric/estimator/wheel_inversion.hpp"
@@ -98,6 +99,7 @@ class FrictionEstimator {
     geometry::CornerKinematics kinematics;
     FrictionFusion fusion;
     ZeroSlipTrailLearner learner;
+    MomentJumpDetector moment_jump;
   };
   // One wheel's sample up to the inversion; the fusion runs after the left/right monitor has seen
   // both wheels (its flags can still block either).
