@@ -90,22 +90,20 @@ const char* to_string(Signal s) noexcept {
   return i < kSignalCount ? kNames[i] : "unknown";
 }
 
+FrictionEstimator::Wheel::Wheel(const EstimatorConfig& config, geometry::Side side)
+    : kinematics(side == geometry::Side::left ? config.suspension_left : config.suspension_right, side, config.lever_arm,
+                 config.estimator.vertical_load_moment),
+      fusion(config.estimator.fusion),
+      learner(config.estimator.trail_learner),
+      moment_jump(config.estimator.fusion.moment_jump_sigmas, config.estimator.input_std.aligning_moment) {}
+
 FrictionEstimator::FrictionEstimator(const EstimatorConfig& config)
     : config_(config),
       steering_(make_steering(config.steering)),
       contact_length_(make_contact_length(config)),
       inversion_(config),
       yaw_filter_(config.estimator.yaw_acceleration_cutoff_hz, config.estimator.signal_timeout_s),
-      wheels_{{Wheel{geometry::CornerKinematics(config.suspension_left, geometry::Side::left, config.lever_arm,
-                                                config.estimator.vertical_load_moment),
-                     FrictionFusion(config.estimator.fusion), ZeroSlipTrailLearner(config.estimator.trail_learner),
-                     MomentJumpDetector(config.estimator.fusion.moment_jump_sigmas,
-                                        config.estimator.input_std.aligning_moment)},
-               Wheel{geometry::CornerKinematics(config.suspension_right, geometry::Side::right, config.lever_arm,
-                                                config.estimator.vertical_load_moment),
-                     FrictionFusion(config.estimator.fusion), ZeroSlipTrailLearner(config.estimator.trail_learner),
-                     MomentJumpDetector(config.estimator.fusion.moment_jump_sigmas,
-                                        config.estimator.input_std.aligning_moment)}}},
+      wheels_{{Wheel(config, geometry::Side::left), Wheel(config, geometry::Side::right)}},
       monitors_(config.estimator.monitors, monitor_parameters(config)),
       blocking_flags_(kBlockingFlags | (config.estimator.monitors.left_right.mu_split_blocks ? bit(Flag::mu_split) : 0u) |
                       (config.estimator.monitors.left_right.inconsistent_blocks ? bit(Flag::left_right_inconsistent) : 0u)),

@@ -96,6 +96,7 @@ class FrictionEstimator {
 
  private:
   struct Wheel {
+    Wheel(const EstimatorConfig& config, geometry::Side side);  // the state of one front wheel
     geometry::CornerKinematics kinematics;
     FrictionFusion fusion;
     ZeroSlipTrailLearner learner;
