@@ -107,6 +107,15 @@ TyreCharacteristic TyreCharacteristic::table(const CharacteristicTableData& data
                                   " with -dT/du > min_slope)");
     }
     c.first = first;
+    c.lo = c.u[first], c.hi = c.u[n - 1];
+    {
+      const double step = (c.u[n - 1] - c.u[0]) / static_cast<double>(n - 1);
+      bool equal = true;
+      for (std::size_t k = 1; equal && k < n; ++k) {
+        equal = std::fabs(c.u[k] - c.u[k - 1] - step) <= 1e-6 * step;
+      }
+      c.inverse_step = equal ? 1.0 / step : 0.0;
+    }
     // Fritsch-Butland slopes keep the Hermite interpolant monotonic on the branch.
     c.slope.assign(n, 0.0);
     for (std::size_t k = first; k < n; ++k) {
@@ -168,6 +177,9 @@ TyreCharacteristic TyreCharacteristic::table(const CharacteristicTableData& data
     for (std::size_t i = 0; same && i < a.size(); ++i) same = a[i].load == b[i].load;
     if (!same) throw std::invalid_argument(name + ": the Fy > 0 and Fy < 0 curves are at different loads");
   }
+  out.max_mu_points_ = 0;
+  for (const auto& groups : out.groups_)
+    for (const auto& g : groups) out.max_mu_points_ = std::max(out.max_mu_points_, g.end - g.begin);
   if (data.required_load_min != 0.0 || data.required_load_max != 0.0) {
     const double lo = out.groups_[0].front().load, hi = out.groups_[0].back().load;
     if (!(data.required_load_min <= data.required_load_max)) {
@@ -181,13 +193,6 @@ TyreCharacteristic TyreCharacteristic::table(const CharacteristicTableData& data
     }
   }
   return out;
-}
-
-std::size_t TyreCharacteristic::max_mu_points() const noexcept {
-  std::size_t m = 0;
-  for (const auto& groups : groups_)
-    for (const auto& g : groups) m = std::max(m, g.end - g.begin);
-  return m;
 }
 
 double TyreCharacteristic::lateral_force(double slip_angle, double fz, double mu) const noexcept {
@@ -222,11 +227,23 @@ double TyreCharacteristic::lateral_force(double slip_angle, double fz, double mu
 
 double TyreCharacteristic::curve_value(const Curve& c, double u, double* derivative) noexcept {
   const std::size_t n = c.u.size();
-  u = std::clamp(u, c.u[c.first], c.u[n - 1]);
-  const auto it = std::upper_bound(c.u.begin() + static_cast<std::ptrdiff_t>(c.first), c.u.end(), u);
-  std::size_t k = static_cast<std::size_t>(it - c.u.begin());
-  k = (k == 0) ? 0 : k - 1;
-  k = std::clamp(k, c.first, n - 2);
+  u = std::clamp(u, c.lo, c.hi);
+  // The segment [u[k], u[k+1]) holding u, k in [first, n - 2] (the last segment holds u = hi).
+  std::size_t k;
+  if (c.inverse_step > 0.0) {
+    // A guess from the equal spacing, then moved until it brackets u exactly as the binary search
+    // would, whatever the rounding of the guess (the spacing is equal to 1e-6 only).
+    const double guess = (u - c.u[0]) * c.inverse_step;
+    k = guess > 0.0 ? static_cast<std::size_t>(guess) : 0;
+    k = std::clamp(k, c.first, n - 2);
+    while (k > c.first && u < c.u[k]) --k;
+    while (k < n - 2 && u >= c.u[k + 1]) ++k;
+  } else {
+    const auto it = std::upper_bound(c.u.begin() + static_cast<std::ptrdiff_t>(c.first), c.u.end(), u);
+    k = static_cast<std::size_t>(it - c.u.begin());
+    k = (k == 0) ? 0 : k - 1;
+    k = std::clamp(k, c.first, n - 2);
+  }
   const double h = c.u[k + 1] - c.u[k];
   const double s = (u - c.u[k]) / h;
   const double s2 = s * s, s3 = s2 * s;
@@ -284,8 +301,8 @@ TyreCharacteristic::Blend TyreCharacteristic::blend(int side, double fz, double 
     for (int m = 0; m < 2; ++m) {
       const Curve* cv = b.curve[2 * j + m];
       const double w = lw * b.weight[2 * j + m];
-      b.lo += w * cv->u[cv->first];
-      b.hi += w * cv->u.back();
+      b.lo += w * cv->lo;
+      b.hi += w * cv->hi;
     }
   }
   return b;
@@ -295,17 +312,20 @@ double TyreCharacteristic::blend_value(const Blend& b, double u, double* d_du, d
   const double span = b.hi - b.lo;
   const double v = (span > 0.0) ? (u - b.lo) / span : 0.0;  // relative position on the branch
   double t_at[2] = {0, 0}, u_at[2] = {0, 0}, dt_dv = 0.0;
-  for (int j = 0; j < 2; ++j) {
+  // A curve of weight 0 adds nothing, and a load clamped to the table's end (span 0) has no
+  // second load: both are skipped, which changes no bit of the sums.
+  const int loads = (b.load_span > 0.0) ? 2 : 1;
+  for (int j = 0; j < loads; ++j) {
     const double lw = (j == 0) ? 1.0 - b.load_weight : b.load_weight;
     for (int m = 0; m < 2; ++m) {
       const double w = b.weight[2 * j + m];
+      if (w == 0.0) continue;
       const Curve& c = *b.curve[2 * j + m];
-      const double lo = c.u[c.first], hi = c.u.back();
-      const double uc = lo + v * (hi - lo);
+      const double uc = c.lo + v * (c.hi - c.lo);
       double d = 0.0;
       t_at[j] += w * curve_value(c, uc, &d);
       u_at[j] += w * uc;
-      dt_dv += lw * w * d * (hi - lo);
+      dt_dv += lw * w * d * (c.hi - c.lo);
     }
   }
   const double lw = b.load_weight;
@@ -393,19 +413,36 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
       place = Place::none;
       break;
     }
-    t_hi = blend_value(b, hi, nullptr, nullptr);
-    const double t_lo = blend_value(b, lo, nullptr, nullptr);
-    if (t > t_lo) {
+    // Where the sample lies: above the branch (t > T(lo)), below it (t < T(hi)) or on it. From a
+    // previous pass's u inside the bracket the first Newton evaluation T(u) comes first and tells
+    // which end can matter (T is strictly decreasing on [lo, hi]), so only that end is evaluated;
+    // the decisions and iterates are those of evaluating both ends first.
+    const bool warm = place == Place::inside && u > lo && u < hi;
+    double f = 0.0;
+    bool have_f = false;
+    if (warm) {
+      f = blend_value(b, u, &d_du, &d_dfz) - t;
+      have_f = true;
+    }
+    bool above = false, below = false;
+    double t_lo = 0.0;
+    if (!warm || f < 0.0) {
+      t_lo = blend_value(b, lo, nullptr, nullptr);
+      above = t > t_lo;
+    }
+    if (!above && (!warm || f > 0.0)) {
+      t_hi = blend_value(b, hi, nullptr, nullptr);
+      below = t < t_hi;
+    }
+    if (above) {
       place = Place::above, u = lo;  // keep iterating: another mu level may have the sample on its branch
-    } else if (t < t_hi) {
+    } else if (below) {
       place = Place::below, u = hi;
     } else {
       // T is strictly decreasing on [lo, hi]: Newton, kept inside the bracket, from the previous
       // pass's u (the fixed point moves it little) or else from the chord.
       double a = lo, c = hi;
-      if (!(place == Place::inside && u > lo && u < hi)) {
-        u = (t_lo > t_hi) ? lo + (t_lo - t) / (t_lo - t_hi) * (hi - lo) : 0.5 * (lo + hi);
-      }
+      if (!warm) u = (t_lo > t_hi) ? lo + (t_lo - t) / (t_lo - t_hi) * (hi - lo) : 0.5 * (lo + hi);
       // Converged only on the residual or a collapsed bracket: a step-size test alone stops early
       // where the blended derivative overstates the slope. A Newton step that leaves the bracket,
       // or is not at most half the step before it (so not converging fast), is replaced by
@@ -413,8 +450,11 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
       // width instead bisected every other step: Newton closes in from one side, so the bracket
       // rarely halves, and a pass took about 18 evaluations instead of 5.
       double previous_step = c - a;
+      bool at_u = false;  // d_du, d_dfz were evaluated at u
       for (int k = 0; k < 100; ++k) {
-        const double f = blend_value(b, u, &d_du, nullptr) - t;
+        if (!have_f) f = blend_value(b, u, &d_du, &d_dfz) - t;
+        have_f = false;
+        at_u = true;
         if (f == 0.0) break;
         if (f > 0.0) a = u; else c = u;
         if (c - a <= 1e-13 * std::max(1.0, c) || std::fabs(f) <= 1e-15) break;
@@ -422,9 +462,10 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
         if (!(next > a && next < c) || std::fabs(next - u) > 0.5 * previous_step) next = 0.5 * (a + c);
         previous_step = std::fabs(next - u);
         u = next;
+        at_u = false;
       }
       place = Place::inside;
-      blend_value(b, u, &d_du, &d_dfz);
+      if (!at_u) blend_value(b, u, &d_du, &d_dfz);
     }
     const double mu_next = std::fabs(fy) / (u * fz);
     const double residual = mu_next - mu;

@@ -104,7 +104,7 @@ class TyreCharacteristic {
   Range observable_utilisation(double fz, double mu, int fy_sign = 1) const noexcept;
 
   // Number of mu values per load (1 = the table carries no mu dependence).
-  std::size_t max_mu_points() const noexcept;
+  std::size_t max_mu_points() const noexcept { return max_mu_points_; }
 
   // True for a table whose curves carry slip angles (the force curve Fy(alpha)).
   bool has_force_curve() const noexcept { return force_curve_; }
@@ -125,6 +125,10 @@ class TyreCharacteristic {
     std::vector<double> u, t, slope;  // Fritsch-Carlson monotone Hermite slopes on the branch
     std::vector<double> alpha;        // |alpha| at u (empty without a force curve) [rad]
     std::size_t first = 0;           // first index of the monotonic branch
+    double lo = 0.0, hi = 0.0;        // the branch's ends u[first], u.back()
+    // Equally spaced u (what `calibrate characteristic` writes): the segment is found by one
+    // multiplication and checked against its neighbours, not by a binary search; 0: not equally spaced.
+    double inverse_step = 0.0;
   };
   struct LoadGroup {  // curves at one load and side, sorted by mu
     double load;
@@ -145,6 +149,7 @@ class TyreCharacteristic {
   Kind kind_ = Kind::brush;
   bool split_by_sign_ = false;
   bool force_curve_ = false;
+  std::size_t max_mu_points_ = 0;  // the most mu values at one load and side (0: the brush)
   std::vector<Curve> curves_;
   std::vector<LoadGroup> groups_[2];  // [0]: Fy >= 0 (or both signs), [1]: Fy < 0
 };
