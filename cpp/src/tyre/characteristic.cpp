@@ -286,6 +286,7 @@ TyreCharacteristic::Blend TyreCharacteristic::blend(int side, double fz, double 
       while (c < g.end && curves_[c].mu <= mu) ++c;
       a = c - 1;
       w = (mu - curves_[a].mu) / (curves_[c].mu - curves_[a].mu);
+      b.mu_rate[j] = 1.0 / (curves_[c].mu - curves_[a].mu);
     }
     b.curve[2 * j] = &curves_[a];
     b.curve[2 * j + 1] = &curves_[c];
@@ -308,22 +309,27 @@ TyreCharacteristic::Blend TyreCharacteristic::blend(int side, double fz, double 
   return b;
 }
 
-double TyreCharacteristic::blend_value(const Blend& b, double u, double* d_du, double* d_dfz) noexcept {
+double TyreCharacteristic::blend_value(const Blend& b, double u, double* d_du, double* d_dfz, double* d_dmu) noexcept {
   const double span = b.hi - b.lo;
   const double v = (span > 0.0) ? (u - b.lo) / span : 0.0;  // relative position on the branch
   double t_at[2] = {0, 0}, u_at[2] = {0, 0}, dt_dv = 0.0;
+  double t_level[4] = {0, 0, 0, 0};  // each curve's value (for d/dmu)
   // A curve of weight 0 adds nothing, and a load clamped to the table's end (span 0) has no
-  // second load: both are skipped, which changes no bit of the sums.
+  // second load: both are skipped, which changes no bit of the sums. d/dmu needs both levels'
+  // values where the weights move with mu.
   const int loads = (b.load_span > 0.0) ? 2 : 1;
   for (int j = 0; j < loads; ++j) {
     const double lw = (j == 0) ? 1.0 - b.load_weight : b.load_weight;
+    const bool moving = d_dmu != nullptr && b.mu_rate[j] != 0.0;
     for (int m = 0; m < 2; ++m) {
       const double w = b.weight[2 * j + m];
-      if (w == 0.0) continue;
+      if (w == 0.0 && !moving) continue;
       const Curve& c = *b.curve[2 * j + m];
       const double uc = c.lo + v * (c.hi - c.lo);
       double d = 0.0;
-      t_at[j] += w * curve_value(c, uc, &d);
+      const double value = curve_value(c, uc, &d);
+      t_level[2 * j + m] = value;
+      t_at[j] += w * value;
       u_at[j] += w * uc;
       dt_dv += lw * w * d * (c.hi - c.lo);
     }
@@ -333,7 +339,84 @@ double TyreCharacteristic::blend_value(const Blend& b, double u, double* d_du, d
   if (d_du) *d_du = slope;
   // At fixed u: the change of t at fixed v, less the slope times the shift of u at fixed v.
   if (d_dfz) *d_dfz = (b.load_span > 0.0) ? ((t_at[1] - t_at[0]) - slope * (u_at[1] - u_at[0])) / b.load_span : 0.0;
+  if (d_dmu) {
+    // The weights move linearly with mu, and with them the blended branch's ends, so v at fixed u.
+    double direct = 0.0, d_lo = 0.0, d_hi = 0.0;
+    for (int j = 0; j < loads; ++j) {
+      const double lw_j = (j == 0) ? 1.0 - lw : lw, rate = lw_j * b.mu_rate[j];
+      if (rate == 0.0) continue;
+      const Curve &c0 = *b.curve[2 * j], &c1 = *b.curve[2 * j + 1];
+      direct += rate * (t_level[2 * j + 1] - t_level[2 * j]);
+      d_lo += rate * (c1.lo - c0.lo);
+      d_hi += rate * (c1.hi - c0.hi);
+    }
+    const double dv_dmu = (span > 0.0) ? -(d_lo + v * (d_hi - d_lo)) / span : 0.0;
+    *d_dmu = direct + dt_dv * dv_dmu;
+  }
   return (1.0 - lw) * t_at[0] + lw * t_at[1];
+}
+
+double TyreCharacteristic::start_utilisation(const Blend& b, double t) noexcept {
+  double v = 0.0;
+  const int loads = (b.load_span > 0.0) ? 2 : 1;
+  for (int j = 0; j < loads; ++j) {
+    const double lw = (loads == 1) ? 1.0 : (j == 0 ? 1.0 - b.load_weight : b.load_weight);
+    for (int m = 0; m < 2; ++m) {
+      const double w = lw * b.weight[2 * j + m];
+      if (w == 0.0) continue;
+      const Curve& c = *b.curve[2 * j + m];
+      const auto begin = c.t.begin() + static_cast<std::ptrdiff_t>(c.first);
+      // t falls along the branch: the first point at or below t closes the segment.
+      const auto it = std::lower_bound(begin, c.t.end(), t, [](double tk, double x) { return tk > x; });
+      double uc;
+      if (it == begin) {
+        uc = c.lo;
+      } else if (it == c.t.end()) {
+        uc = c.hi;
+      } else {
+        const std::size_t k = static_cast<std::size_t>(it - c.t.begin()) - 1;
+        uc = c.u[k] + (c.t[k] - t) / (c.t[k] - c.t[k + 1]) * (c.u[k + 1] - c.u[k]);
+      }
+      v += w * (c.hi > c.lo ? (uc - c.lo) / (c.hi - c.lo) : 0.0);
+    }
+  }
+  return b.lo + v * (b.hi - b.lo);
+}
+
+TyreCharacteristic::JointSolution TyreCharacteristic::solve_joint(int side, double fy, double fz, double t, double u,
+                                                                  double u_min) const noexcept {
+  // h(u) = T(u; Fz, mu(u)) - t with mu(u) = |Fy|/(u Fz): dh/du = T_u - T_mu mu/u. T falls with u
+  // and hardly moves with mu, so h falls with u and Newton converges in a few steps; a step that
+  // leaves the bracket or does not halve the one before is a bisection (rtsafe's safeguard). An
+  // iterate off its own branch (the branch moves with mu) or a rising h: not solved here.
+  JointSolution out;
+  double a = 0.0, c = 2.0, previous_step = 2.0;
+  for (int k = 0; k < 40; ++k) {
+    const double mu = std::fabs(fy) / (u * fz);
+    const Blend b = blend(side, fz, mu);
+    if (!(u >= std::max(b.lo, u_min) && u <= b.hi)) return out;
+    double d_du = 0.0, d_dfz = 0.0, d_dmu = 0.0;
+    const double h = blend_value(b, u, &d_du, &d_dfz, &d_dmu) - t;
+    const double dh = d_du - d_dmu * mu / u;
+    if (!(dh < 0.0) || !finite(h)) return out;
+    if (h > 0.0) a = u; else c = u;
+    if (h == 0.0 || std::fabs(h) <= 1e-15 || c - a <= 1e-13 * std::max(1.0, c)) {
+      out = {true, u, mu, d_du, d_dfz};
+      return out;
+    }
+    double next = u - h / dh;
+    const bool newton = next > a && next < c && std::fabs(next - u) <= 0.5 * previous_step;
+    if (newton && std::fabs(next - u) <= 1e-10 * u) {
+      // Quadratic convergence: the step just taken leaves an error of the order of its square, far
+      // below round-off in mu; the slopes, read at u, are as good.
+      out = {true, next, std::fabs(fy) / (next * fz), d_du, d_dfz};
+      return out;
+    }
+    if (!newton) next = 0.5 * (a + c);
+    previous_step = std::fabs(next - u);
+    u = next;
+  }
+  return out;
 }
 
 double TyreCharacteristic::apparent_trail(double utilisation, double fz, double mu, int fy_sign) const noexcept {
@@ -443,6 +526,18 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
       // pass's u (the fixed point moves it little) or else from the chord.
       double a = lo, c = hi;
       if (!warm) u = (t_lo > t_hi) ? lo + (t_lo - t) / (t_lo - t_hi) * (hi - lo) : 0.5 * (lo + hi);
+      if (!warm && mu_axis) {
+        // The fixed point's limit solved directly: from the curves' own inverses, one Newton over u with
+        // mu = |Fy|/(u Fz) moving along (about 5 evaluations, not the fixed point's 3-5 passes of
+        // 3-5). Where it cannot stay on the branch, the passes below decide, as before.
+        const double start = start_utilisation(b, t);
+        const JointSolution joint = solve_joint(side, fy, fz, t, start > lo && start < hi ? start : u, u_min);
+        if (joint.solved) {
+          u = joint.u, mu = joint.mu, d_du = joint.d_du, d_dfz = joint.d_dfz;
+          place = Place::inside;
+          break;
+        }
+      }
       // Converged only on the residual or a collapsed bracket: a step-size test alone stops early
       // where the blended derivative overstates the slope. A Newton step that leaves the bracket,
       // or is not at most half the step before it (so not converging fast), is replaced by

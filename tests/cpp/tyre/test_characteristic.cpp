@@ -163,10 +163,10 @@ TEST(Characteristic, FixedPointSolvesTheMuDependence) {
 
 TEST(Characteristic, TheSolveMeetsTheTableAndTheFixedPointToRoundOff) {
   // Whatever path the safeguarded Newton takes, its answer must be the table's own: at the
-  // returned mu and u = 1 - lambda^3 the blended trail is the sample's t_app, and mu = |Fy|/(u Fz),
-  // both to the fixed point's tolerance (1e-6 of mu; u is solved at the last pass's mu, which the
-  // returned one differs from by that much, moving T by up to a few 1e-7 of itself). Two loads x two friction levels, so every sample
-  // blends four curves and the fixed point has work to do.
+  // returned mu and u = 1 - lambda^3 the blended trail is the sample's t_app, and mu = |Fy|/(u Fz).
+  // The joint Newton over u (mu = |Fy|/(u Fz) moving along) solves both at once, so both hold to
+  // round-off (1e-10; the fixed point it replaced met them to its 1e-6 of mu). Two loads x two
+  // friction levels, so every sample blends four curves and mu moves the blend.
   CharacteristicTableData d;
   d.curves = {brush_curve(2000.0, 0.5, 0.035), brush_curve(2000.0, 1.0, 0.045), brush_curve(6000.0, 0.5, 0.05),
               brush_curve(6000.0, 1.0, 0.065)};
@@ -180,13 +180,47 @@ TEST(Characteristic, TheSolveMeetsTheTableAndTheFixedPointToRoundOff) {
         const auto r = table.invert(f.fy, f.mz, fz, 0.0, 0.0, InversionSigma{});
         if (r.regime != InversionRegime::partial_sliding) continue;
         const double l = r.adhesion_fraction, u = 1.0 - l * l * l, t = -f.mz / f.fy;
-        EXPECT_NEAR(table.apparent_trail(u, fz, r.mu_potential_fy), t, 1e-6 * t) << fz << " " << mu << " " << lambda;
-        EXPECT_NEAR(r.mu_potential_fy, std::fabs(f.fy) / (u * fz), 2e-6 * r.mu_potential_fy) << fz << " " << mu;
+        EXPECT_NEAR(table.apparent_trail(u, fz, r.mu_potential_fy), t, 1e-10 * t) << fz << " " << mu << " " << lambda;
+        EXPECT_NEAR(r.mu_potential_fy, std::fabs(f.fy) / (u * fz), 1e-10 * r.mu_potential_fy) << fz << " " << mu;
         ++solved;
       }
     }
   }
   EXPECT_GE(solved, 40);  // of 45: a few lie beyond the branch of the level they blend to
+}
+
+TEST(Characteristic, TheSolveIsTheRootOfTheTrailAtItsOwnFriction) {
+  // An independent root: bisection of h(u) = T(u; Fz, |Fy|/(u Fz)) - t over u, T read through
+  // apparent_trail() (the blend alone, no solver). Three friction levels a load, so the sample's
+  // friction crosses a level (where dT/dmu jumps) and the solve must not mind the kink.
+  CharacteristicTableData d;
+  d.curves = {brush_curve(3000.0, 0.3, 0.030), brush_curve(3000.0, 0.6, 0.042), brush_curve(3000.0, 1.0, 0.050),
+              brush_curve(5000.0, 0.3, 0.040), brush_curve(5000.0, 0.6, 0.055), brush_curve(5000.0, 1.0, 0.070)};
+  const auto table = TyreCharacteristic::table(d);
+  int compared = 0;
+  for (double fz : {3400.0, 4600.0}) {
+    for (double fy : {400.0, 900.0, 1500.0, -700.0, -1800.0}) {
+      for (double trail : {0.006, 0.012, 0.02, 0.03}) {
+        const double mz = -trail * fy;
+        const auto r = table.invert(fy, mz, fz, 0.0, 0.0, InversionSigma{});
+        if (r.regime != InversionRegime::partial_sliding) continue;
+        const auto h = [&](double u) {
+          const double mu = std::fabs(fy) / (u * fz);
+          const double t = table.apparent_trail(u, fz, mu, fy < 0.0 ? -1 : 1);
+          return t == 0.0 ? NAN : t - trail;  // 0: off the blended branch
+        };
+        const double l = r.adhesion_fraction, u_solved = 1.0 - l * l * l;
+        // A bracket about the solution, narrowed by bisection to round-off.
+        double a = u_solved * 0.95, c = std::fmin(u_solved * 1.05, 0.999);
+        if (!(h(a) > 0.0 && h(c) < 0.0)) continue;
+        for (int k = 0; k < 200 && c - a > 1e-15; ++k) (h(0.5 * (a + c)) > 0.0 ? a : c) = 0.5 * (a + c);
+        const double mu_root = std::fabs(fy) / (0.5 * (a + c) * fz);
+        EXPECT_NEAR(r.mu_potential_fy, mu_root, 1e-10) << fz << " " << fy << " " << trail;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GE(compared, 15);
 }
 
 TEST(Characteristic, BadTablesAreRejectedNamingTableAndProblem) {

@@ -139,12 +139,24 @@ class TyreCharacteristic {
     double weight[4] = {0, 0, 0, 0};  // [0..1] at the lower load, [2..3] at the upper
     double load_weight = 0.0;         // weight of the upper load
     double load_span = 0.0;           // upper - lower load [N] (0: clamped / one load)
+    double mu_rate[2] = {0.0, 0.0};   // d weight[2j+1] / d mu at each load [1] (0: mu clamped there)
     double lo = 0.0, hi = 0.0;        // blended branch ends (weighted ends of the curves)
   };
 
   static double curve_value(const Curve& c, double u, double* derivative) noexcept;
   Blend blend(int side, double fz, double mu) const noexcept;
-  static double blend_value(const Blend& b, double u, double* d_du, double* d_dfz) noexcept;
+  // T of the blend at u, with optionally dT/du, dT/dFz and dT/dmu (all at fixed u and the other inputs).
+  static double blend_value(const Blend& b, double u, double* d_du, double* d_dfz,
+                            double* d_dmu = nullptr) noexcept;
+  // Where the blend's curves reach trail t, each by linear interpolation between its points, at the
+  // same relative position along the branch as blend_value combines them: a start for Newton.
+  static double start_utilisation(const Blend& b, double t) noexcept;
+  // The joint solve of T(u; Fz, |Fy|/(u Fz)) = t from u, on the branch at every iterate (see invert()).
+  struct JointSolution {
+    bool solved = false;
+    double u = 0.0, mu = 0.0, d_du = 0.0, d_dfz = 0.0;
+  };
+  JointSolution solve_joint(int side, double fy, double fz, double t, double u, double u_min) const noexcept;
 
   Kind kind_ = Kind::brush;
   bool split_by_sign_ = false;
