@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from tyrefric import evaluation
+from tyrefric.estimator import Flag
 from tyrefric.sim.config import load_sim_config
 from tyrefric.sim.demo import estimator_configs, run_estimator
 from tyrefric.sim.run import simulate
@@ -230,6 +231,35 @@ def test_ramp_follows_both_transitions_in_the_right_order(closed_loop):
         after = est[(t > crossing[w] + 0.5) & (t < crossing[w] + 1.5)]
         assert np.median(after) == pytest.approx(0.45, abs=0.15)
     assert drop["fl"] < drop["fr"]
+
+
+
+def test_a_moment_jump_is_named_only_at_the_lane_edges(closed_loop):
+    """docs/method.md 6, "A surface step": a tyre moment that leaves its last five samples' mean by
+    more than 3 sigma (bundled moment_jump_sigmas) makes that sample unknown and says so with
+    moment_jump. On the ramp the lane edge moves Mz by tens of N m at once: the flag must come within
+    50 ms of each wheel's own crossing (measured 0-20 ms, 2-4 samples). Elsewhere it may come only
+    while the car settles after a crossing (either wheel's: the other wheel's step changes the car's
+    ay and yaw, so this wheel's forces; measured up to 0.33 s after it, calibrated table), never on
+    a steady drive after its first 0.5 s (the bus and the filters starting up: measured one flag at
+    0.155 s, steady_low_mu), and always with estimate_invalid (it is the reason, not a fault)."""
+    for drive in DURATIONS:
+        sim, all_results = closed_loop[drive]
+        edges = sorted(c for w in ("fl", "fr") for c in evaluation.surface_changes(sim.truth, w))
+        for label, results in all_results.items():
+            t = results["t"].to_numpy()
+            settling = t < 0.5
+            for c in edges:
+                settling |= (t >= c - 1e-9) & (t <= c + 0.5)
+            for w in ("fl", "fr"):
+                flags = results[f"flags_{w}"].to_numpy()
+                jump = (flags & np.uint32(Flag.moment_jump)) != 0
+                assert ((flags[jump] & np.uint32(Flag.estimate_invalid)) != 0).all(), f"{drive} {label} {w}"
+                assert not (jump & ~settling).any(), \
+                    f"{drive} {label} {w}: moment_jump away from a surface change at t = {t[jump & ~settling][:5]}"
+                if drive == "ramp_high_to_low":
+                    for c in evaluation.surface_changes(sim.truth, w):
+                        assert jump[(t >= c - 1e-9) & (t <= c + 0.05)].any(), f"{label} {w}: no moment_jump at {c:.2f} s"
 
 
 # --- Calibrated characteristic (issue 8): the demo's third configuration ---------------------

@@ -481,7 +481,7 @@ void FrictionEstimator::fuse_wheel(Wheel& w, WheelStage& stage, double fz, doubl
   // the wheel, so it is not printed as valid on this sample. Only the published validity: the split
   // keeps reading the estimate it trusted (trusted_ above), so a jump changes no force or estimate.
   if (w.moment_jump.update(m.valid ? m.tyre : std::numeric_limits<double>::quiet_NaN())) {
-    flags |= bit(Flag::estimate_invalid);
+    flags |= bit(Flag::estimate_invalid) | bit(Flag::moment_jump);
   }
   out.slip_angle = slip_wheel_[index];
   out.lateral_force_share = share_[index];

@@ -692,15 +692,24 @@ TEST(ClosedLoop, AMomentJumpMakesThatSampleUnknownAndChangesNothingElse) {
   ASSERT_FALSE(has(off[kStep - 1].fl.flags, Flag::estimate_invalid));  // valid before the step
   EXPECT_FALSE(has(on[kStep - 1].fl.flags, Flag::estimate_invalid));
   EXPECT_TRUE(has(on[kStep].fl.flags, Flag::estimate_invalid));    // unknown on the step's sample
+  EXPECT_TRUE(has(on[kStep].fl.flags, Flag::moment_jump));         // and says why
+  EXPECT_FALSE(has(on[kStep - 1].fl.flags, Flag::moment_jump));
   EXPECT_FALSE(has(off[kStep].fl.flags, Flag::estimate_invalid));  // which without the check was valid
   EXPECT_FALSE(has(small[kStep].fl.flags, Flag::estimate_invalid));
   EXPECT_FALSE(has(on[kStep].fr.flags, Flag::estimate_invalid));   // the other wheel's moment did not move
   for (std::size_t k = 0; k < on.size(); ++k) {
+    for (const WheelState* w : {&on[k].fl, &on[k].fr, &small[k].fl, &off[k].fl}) {
+      if (has(w->flags, Flag::moment_jump)) {
+        ASSERT_TRUE(has(w->flags, Flag::estimate_invalid)) << k;
+      }
+    }
+    ASSERT_FALSE(has(off[k].fl.flags, Flag::moment_jump)) << k;  // the check off: never
     for (const auto& [a, b] : {std::pair{on[k].fl, off[k].fl}, std::pair{on[k].fr, off[k].fr}}) {
       ASSERT_EQ(a.fy, b.fy) << k;
       ASSERT_EQ(a.mu_potential, b.mu_potential) << k;
       ASSERT_EQ(a.mu_potential_std, b.mu_potential_std) << k;
-      ASSERT_EQ(a.flags & ~bit(Flag::estimate_invalid), b.flags & ~bit(Flag::estimate_invalid)) << k;
+      const std::uint32_t published = bit(Flag::estimate_invalid) | bit(Flag::moment_jump);
+      ASSERT_EQ(a.flags & ~published, b.flags & ~published) << k;
     }
   }
 }

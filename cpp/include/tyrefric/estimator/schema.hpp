@@ -107,6 +107,7 @@
   X(longitudinal_slip, 23, fault, "drive/brake slip or torque: pure-lateral model invalid")                      \
   X(estimate_invalid, 24, info, "the fused mu_potential is unknown: a fault is active or sigma too large")       \
   X(kinematics_inconsistent, 25, fault, "ay != dvy/dt + vx r: yaw rate, ay or the optical sensor wrong")          \
-  X(surface_change, 26, info, "the change detector fired: the estimate re-opened from the prior")
+  X(surface_change, 26, info, "the change detector fired: the estimate re-opened from the prior")                \
+  X(moment_jump, 27, info, "the tyre moment jumped from its last samples' mean: this sample's estimate is unknown")
 // mu_split and left_right_inconsistent become blocking (and left_right_inconsistent a fault)
 // only where [estimator.monitors.left_right] says so (mu_split_blocks, inconsistent_blocks).
