@@ -223,6 +223,36 @@ TEST(Characteristic, TheSolveIsTheRootOfTheTrailAtItsOwnFriction) {
   EXPECT_GE(compared, 15);
 }
 
+TEST(Characteristic, EachUtilisationIsReadOnItsOwnSegment) {
+  // The trail drops steeply and gently in turn, so the monotone interpolant of one segment stays
+  // between its two knots while a neighbour's, read there, would not: a segment found one off
+  // shows. Equally spaced u (found by one multiplication) and the same knots with every interior u
+  // moved by a fifth of a step in turn (not equally spaced: binary search).
+  for (const bool equal : {true, false}) {
+    CharacteristicCurve c;
+    c.load = 4000.0, c.mu = 1.0, c.fy_sign = 0;
+    const int n = 21;
+    for (int k = 0; k < n; ++k) {
+      const double shift = (equal || k == 0 || k == n - 1) ? 0.0 : (k % 2 ? 0.2 : -0.2);
+      c.utilisation.push_back(0.04 * (k + 1 + shift));
+      c.apparent_trail.push_back(0.05 - 0.002 * k - (k % 2 ? 0.0 : 0.0015 * k / n));
+    }
+    CharacteristicTableData d;
+    d.curves = {c};
+    const auto table = TyreCharacteristic::table(d);
+    for (int k = 0; k + 1 < n; ++k) {
+      const double u0 = c.utilisation[k], u1 = c.utilisation[k + 1];
+      const double t0 = c.apparent_trail[k], t1 = c.apparent_trail[k + 1];
+      EXPECT_NEAR(table.apparent_trail(u0, 4000.0, 1.0), t0, 1e-12) << equal << " knot " << k;
+      for (double s : {1e-9, 0.25, 0.5, 0.75, 1.0 - 1e-9}) {
+        const double t = table.apparent_trail(u0 + s * (u1 - u0), 4000.0, 1.0);
+        EXPECT_LE(t, t0 + 1e-12) << equal << " segment " << k << " s " << s;
+        EXPECT_GE(t, t1 - 1e-12) << equal << " segment " << k << " s " << s;
+      }
+    }
+  }
+}
+
 TEST(Characteristic, BadTablesAreRejectedNamingTableAndProblem) {
   CharacteristicTableData d;
   d.name = "tyre.characteristic";
