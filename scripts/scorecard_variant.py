@@ -102,7 +102,7 @@ def main(argv=None) -> int:
     by = [c for c in ("config", "wear", "chain") if c in card.rows.columns]
     summary = accuracy.summarise(card.rows, by)
     cols = by + ["coverage", "median_of_medians", "worst_p95", "worst_valid_error", "worst_valid_error_any_u",
-                 "confidently_wrong", "within_2sigma", "followed_share", "unknown_share"]
+                 "confidently_wrong", "confidently_wrong_any_u", "within_2sigma", "followed_share", "unknown_share"]
     print("set:", " ".join(a.set) or "-", "| set in calibrated tables:", " ".join(a.set_calibrated) or "-")
     print(summary[cols].to_string(index=False, float_format=lambda v: f"{v:.3f}"))
     print(f"rows: {work / 'rows.csv'}")

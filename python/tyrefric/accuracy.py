@@ -415,6 +415,9 @@ def score(results: pd.DataFrame, truth: pd.DataFrame, wheel: str) -> Dict[str, o
         "max_abs_error_off_step": float(err_off_step.max()) if err_off_step.size else nan,
         "wrong_samples": int((err > WRONG_THRESHOLD).sum()),
         "confidently_wrong": float((err > WRONG_THRESHOLD).mean()) if k else nan,
+        # The same at any utilisation after the settling time: what the u >= 0.3 columns leave out.
+        "valid_samples_any_u": int(err_any_u.size),
+        "wrong_samples_any_u": int((err_any_u > WRONG_THRESHOLD).sum()),
         "within_2sigma": float((err < 2.0 * std[ok]).mean()) if k else nan,
         "mu_true_mean": float(mu_true[scored].mean()) if n else nan,
         "follow_s": " ".join(evaluation.follow_label(d, u, digits=2) for d, u in zip(follow, unknown)) or "-",
@@ -496,7 +499,7 @@ def _pooled(rows: pd.DataFrame, share: str, count: str) -> float:
 
 def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
     """One line per group: mean coverage, median of medians, worst p95, worst valid error,
-    pooled confidently-wrong share, pooled share inside 2 sigma, worst follow time and the share
+    pooled confidently-wrong share (at u >= MIN_UTILISATION and at any u), pooled share inside 2 sigma, worst follow time and the share
     of the excited changes followed within FOLLOW_GOAL_S, the worst
     excess of the lower bound over the truth, and the left/right flags' pooled shares (on
     homogeneous surfaces and on mu-split)."""
@@ -506,6 +509,8 @@ def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
         scored = g[g["samples"] > 0]
         valid = int(scored["valid_samples"].sum())
         wrong = int(scored["wrong_samples"].sum())
+        valid_any_u = int(g["valid_samples_any_u"].sum())
+        wrong_any_u = int(g["wrong_samples_any_u"].sum())
         inside = float((scored["within_2sigma"].fillna(0.0) * scored["valid_samples"]).sum())
         follow = scored["follow_worst_s"].dropna()
         out.append({
@@ -517,6 +522,7 @@ def summarise(rows: pd.DataFrame, by: Sequence[str]) -> pd.DataFrame:
             "worst_valid_error_any_u": float(g["max_abs_error_any_u"].max()),
             "worst_valid_error_off_step": float(scored["max_abs_error_off_step"].max()),
             "confidently_wrong": wrong / valid if valid else float("nan"),
+            "confidently_wrong_any_u": wrong_any_u / valid_any_u if valid_any_u else float("nan"),
             "within_2sigma": inside / valid if valid else float("nan"),
             "worst_follow_s": float(follow.max()) if len(follow) else float("nan"),  # inf: never followed
             "followed_share": (float(scored["changes_followed"].sum() / scored["changes_excited"].sum())
@@ -701,7 +707,8 @@ and no follow time). `worst_follow_s` is the worst over the excited changes ("ne
 them is not followed), `followed_share` the share of them followed within {FOLLOW_GOAL_S:g} s, `unknown_share` the share
 that stay "unknown" (the rest of them were valid and too slow or wrong). `worst_valid_error_any_u` is the worst valid error over all
 samples after {SKIP_S:g} s whatever the utilisation: what a user sees at low excitation, which the
-u >= {MIN_UTILISATION:g} metrics leave out. `worst_valid_error_off_step` is `worst_valid_error` without the
+u >= {MIN_UTILISATION:g} metrics leave out; `confidently_wrong_any_u` the share of those valid samples that
+are confidently wrong. `worst_valid_error_off_step` is `worst_valid_error` without the
 samples in the first {1000 * STEP_GRACE_S:g} ms after a truth surface change, which no estimator that
 reads the forces can follow (docs/method.md 8); it is information only: every other column
 counts them. `worst_lower_excess`: the largest amount by which the
@@ -775,7 +782,7 @@ CHAIN_CONFIG = "calibrated"
 CHAIN_SEEDS = (1,)
 _CHAIN_COLUMNS = ("coverage", "median_of_medians", "worst_p95", "worst_valid_error", "worst_valid_error_off_step",
                   "worst_valid_error_any_u",
-                  "confidently_wrong", "within_2sigma", "worst_lower_excess", "lr_inconsistent_homog",
+                  "confidently_wrong", "confidently_wrong_any_u", "within_2sigma", "worst_lower_excess", "lr_inconsistent_homog",
                   "valid_samples")
 
 

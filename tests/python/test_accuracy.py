@@ -59,6 +59,18 @@ def test_score_counts_only_settled_excited_samples_and_the_estimators_own_validi
     assert s["confidently_wrong"] == pytest.approx(10 / (scored - 100))
     assert s["within_2sigma"] == pytest.approx(1.0 - 10 / (scored - 100))
     assert s["max_abs_error_any_u"] == pytest.approx(0.5)
+    # At any u after 2 s: 800 samples less the 100 unknown; confidently wrong are the 100 at u 0.1
+    # (0.5 off) and the ten at 0.2.
+    assert s["valid_samples_any_u"] == 800 - 100
+    assert s["wrong_samples_any_u"] == 100 + 10
+    # Pooled over the rows by their valid samples: with a second wheel that is right everywhere
+    # (800 valid samples after 2 s), 110 of 1500.
+    right, right_truth = _frames(np.zeros(n), util, np.ones(n, dtype=bool))
+    rows = pd.DataFrame([{**s, "config": "c", "wear": accuracy.AS_CALIBRATED},
+                         {**accuracy.score(right, right_truth, "fl"), "config": "c", "wear": accuracy.AS_CALIBRATED}])
+    line = accuracy.summarise(rows, ["config", "wear"]).iloc[0]
+    assert line["confidently_wrong_any_u"] == pytest.approx(110 / 1500)
+    assert line["confidently_wrong"] == pytest.approx(10 / (2 * scored - 100))
 
 
 def test_lower_bound_excess_and_left_right_shares_by_construction():
@@ -193,7 +205,7 @@ def test_the_checked_in_scorecard_is_what_a_rerun_gives(tmp_path):
     merged = card.rows.merge(checked, on=key, suffixes=("", "_doc"), how="left", validate="one_to_one")
     assert len(merged) == len(card.rows) == 3 * len(accuracy.REDUCED_DRIVES) * len(accuracy.CONFIGS) * 2
     for column in ("coverage", "median_abs_error", "p95_abs_error", "max_abs_error", "confidently_wrong",
-                   "within_2sigma", "valid_samples", "follow_worst_s", "changes_excited"):
+                   "within_2sigma", "valid_samples", "follow_worst_s", "changes_excited", "wrong_samples_any_u"):
         now = merged[column].to_numpy(dtype=float)
         doc = merged[f"{column}_doc"].to_numpy(dtype=float)
         same = (np.isnan(now) & np.isnan(doc)) | np.isclose(now, doc, rtol=1e-5, atol=1e-6)
