@@ -527,9 +527,9 @@ InversionResult TyreCharacteristic::invert(double fy, double mz, double fz, doub
       double a = lo, c = hi;
       if (!warm) u = (t_lo > t_hi) ? lo + (t_lo - t) / (t_lo - t_hi) * (hi - lo) : 0.5 * (lo + hi);
       if (!warm && mu_axis) {
-        // The fixed point's limit solved directly: from the curves' own inverses, one Newton over u with
-        // mu = |Fy|/(u Fz) moving along (about 5 evaluations, not the fixed point's 3-5 passes of
-        // 3-5). Where it cannot stay on the branch, the passes below decide, as before.
+        // The fixed point's limit solved directly: one Newton over u with mu = |Fy|/(u Fz) moving
+        // along, from the curves' own inverses (about 5 blend evaluations; the passes took 3-5 of
+        // 3-5 each). Where it cannot stay on the branch, the passes below decide, as before.
         const double start = start_utilisation(b, t);
         const JointSolution joint = solve_joint(side, fy, fz, t, start > lo && start < hi ? start : u, u_min);
         if (joint.solved) {
