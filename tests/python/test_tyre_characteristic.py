@@ -154,3 +154,42 @@ def test_table_interpolation_is_monotonic_and_inverts_its_own_points(steps, drop
     ok = r.regime == brush.Regime.partial_sliding
     np.testing.assert_allclose(r.mu_potential_fy[ok], 1.0, rtol=1e-8)
     assert ok.sum() >= 1 or u.size < 3
+
+
+def _brush_curve(load, mu, a, n, equal):
+    """The brush's T(u) = a lambda^3 / (1 + lambda + lambda^2), u = 1 - lambda^3 (docs/method.md 5), at
+    n points equally spaced in u or in lambda."""
+    if equal:
+        u = np.linspace(0.02, 0.98, n)
+        lam = np.cbrt(1.0 - u)
+    else:
+        lam = np.linspace(0.98, 0.03, n)
+        u = 1.0 - lam ** 3
+    return tc.Curve(load, mu, 0, u, a * lam ** 3 / (1.0 + lam + lam * lam))
+
+
+@settings(max_examples=60, deadline=None)
+@given(a=st.lists(st.floats(0.03, 0.08), min_size=6, max_size=6),
+       equal=st.booleans(), n=st.integers(8, 60),
+       fz=st.floats(2200.0, 5800.0), fy=st.floats(-4000.0, 4000.0), trail=st.floats(0.001, 0.06))
+def test_the_table_solve_is_the_root_of_its_own_blend(a, equal, n, fz, fy, trail):
+    # Two loads x three friction levels with unrelated footprints, so mu moves the blend and the
+    # sample's friction may cross a level: a partial-sliding answer is the blend's own root,
+    # T(u; Fz, mu) = t_app with mu = |Fy|/(u Fz) (docs/characteristic.md). mu = |Fy|/(u Fz) holds to
+    # round-off on either path; T = t_app to round-off where the joint Newton solved it (measured
+    # 1e-13 on these tables) and to the fixed point's 1e-6 of mu where it decided instead: a trail
+    # that falls with mu as fast as it falls with u makes h(u) non-monotonic (found by hypothesis:
+    # footprints 0.0625 / 0.047 at mu 0.3 / 0.6, 1e-9 off).
+    curves = [_brush_curve(load, mu, a[3 * i + j], n, equal)
+              for i, load in enumerate((2000.0, 6000.0)) for j, mu in enumerate((0.3, 0.6, 1.0))]
+    table = tc.table(curves, min_slope=0.0)
+    if abs(fy) < 50.0:
+        return
+    r = table.invert(fy, -trail * fy, fz)
+    if r.regime != brush.Regime.partial_sliding:
+        return
+    lam = float(r.adhesion_fraction)
+    u = 1.0 - lam ** 3
+    mu = float(r.mu_potential_fy)
+    assert mu == pytest.approx(abs(fy) / (u * fz), rel=1e-12)
+    assert float(table.apparent_trail(u, fz, mu, 1 if fy > 0 else -1)) == pytest.approx(trail, rel=1e-6)
