@@ -159,6 +159,15 @@ def test_a_toe_tolerance_widens_the_reset_state_over_the_alignment_spec(tmp_path
     assert tolerant == bundled
 
 
+
+def test_a_bad_toe_tolerance_from_python_names_the_argument_not_the_cli_option():
+    from tyrefric.calibration.characteristic import TyreBenchError, piezo_reset_state
+
+    config = tyrefric.load_config(DATA / "golf_mk5_variant.toml")
+    with pytest.raises(TyreBenchError, match=r"^piezo_reset_state: toe_tolerance \(in degrees\) 1\.14592: "
+                                             r"expected 0 to 0\.5 deg"):
+        piezo_reset_state(config, mf.DEFAULT_PROPERTY_FILE, toe_tolerance=0.02)
+
 def test_load_config_reads_the_table_and_config_from_mapping_agrees():
     cfg = tyrefric.load_config(CALIBRATED)
     tyre = cfg.to_dict()["tyre"]

@@ -302,10 +302,11 @@ def reset_state(levels: Dict[Tuple[float, Optional[float]], Tuple[float, float]]
 MAX_TOE_TOLERANCE_DEG = 0.5
 
 
-def toe_tolerance_rad(degrees: float) -> float:
-    """``--toe-tolerance-deg`` checked and in radians; a bad value raises TyreBenchError."""
+def toe_tolerance_rad(degrees: float, name: str = "--toe-tolerance-deg") -> float:
+    """A toe tolerance in degrees checked and in radians; a bad value raises TyreBenchError naming
+    ``name`` (the CLI option, or the argument of the function that was given it)."""
     if not (np.isfinite(degrees) and 0.0 <= degrees <= MAX_TOE_TOLERANCE_DEG):
-        raise TyreBenchError(f"--toe-tolerance-deg {degrees:g}: expected 0 to {MAX_TOE_TOLERANCE_DEG:g} deg "
+        raise TyreBenchError(f"{name} {degrees:g}: expected 0 to {MAX_TOE_TOLERANCE_DEG:g} deg "
                              "(the alignment's tolerance per wheel)")
     return float(np.radians(degrees))
 
@@ -320,7 +321,7 @@ def piezo_reset_state(config, data, scalings: Sequence[float] = DEFAULT_SCALINGS
     toe-in and at both ends of that tolerance. A toe error moves the reset moment by about as
     much as the friction level does (Sedan PAC2002: 5 N m per 5', against a 3.4 N m sigma), so a
     car aligned only to its spec needs the wider sigma to stay honest (docs/method.md 8)."""
-    toe_tolerance_rad(np.degrees(toe_tolerance))
+    toe_tolerance_rad(np.degrees(toe_tolerance), "piezo_reset_state: toe_tolerance (in degrees)")
     d = config.to_dict()
     reset_load = float(d["estimator"]["vertical_load_reset_load"])
     path = pathlib.Path(data)
